@@ -12,9 +12,9 @@ Consumers (parameters in the vehicle's ``[energy]`` table, :class:`~hugsim.param
   travel;
 - hotel load: a constant power.
 
-The commands recorded in the result are taken as the actuators' positions (the actuators
-are instantaneous in this model); the bladder volume follows from the buoyancy change by
-the vehicle's buoyancy-engine model.
+The actuators' positions are taken from the result (:meth:`SimResult.actuator`): their
+states with actuator dynamics, the commands themselves without; the bladder volume follows
+from the buoyancy change by the vehicle's buoyancy-engine model.
 """
 
 from __future__ import annotations
@@ -87,19 +87,19 @@ def energy_budget(result) -> EnergyBudget:
     dt = np.diff(t)
     cum = {}
     # pump: each increase of the bladder volume between samples, at the mean depth there
-    vol = bladder_volume_m3(v, result.input("buoyancy_change"))
+    vol = bladder_volume_m3(v, result.actuator("buoyancy_change"))
     dv = np.diff(vol)
     depth = np.maximum(0.5 * (z[1:] + z[:-1]), 0.0)  # above the surface: atmospheric only
     pressure = env.water_density_kgm3 * env.gravity_ms2 * depth + e.atmospheric_pressure_Pa
     pump = np.where(dv > 0, pressure * dv, 0.0) / e.pump_efficiency
     # thruster: T u / eta over each interval (trapezoid), plus standby while it runs
-    thrust = result.input("thrust") * v.thruster.max_thrust_N
+    thrust = result.actuator("thrust") * v.thruster.max_thrust_N
     power = np.maximum(thrust * u, 0.0) / e.propulsive_efficiency \
         + np.where(thrust > 0, e.thruster_standby_W, 0.0)
     thr = 0.5 * (power[1:] + power[:-1]) * dt
-    mm = e.moving_mass_J_per_m * np.abs(np.diff(result.input("mass_shift")))
-    fins = e.fin_J_per_rad * (np.abs(np.diff(result.input("elevator")))
-                              + np.abs(np.diff(result.input("rudder"))))
+    mm = e.moving_mass_J_per_m * np.abs(np.diff(result.actuator("mass_shift")))
+    fins = e.fin_J_per_rad * (np.abs(np.diff(result.actuator("elevator")))
+                              + np.abs(np.diff(result.actuator("rudder"))))
     hotel = e.hotel_W * dt
     for name, steps in zip(CONSUMERS, (pump, thr, mm, fins, hotel), strict=True):
         cum[name] = np.concatenate([[0.0], np.cumsum(steps)]) if n else np.zeros(0)

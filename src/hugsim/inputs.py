@@ -152,7 +152,10 @@ class Inputs:
                 np.array(modes, dtype=np.int64))
 
     def check_limits(self, model: GliderModel) -> None:
-        """Raise :class:`InputLimitError` if any command leaves the vehicle's limits."""
+        """Raise :class:`InputLimitError` if any command leaves the vehicle's limits
+        (a model with actuator dynamics takes any command: its actuators saturate)."""
+        if model.actuators:
+            return
         limits = model.input_limits()
         for name, sched in self.schedules.items():
             lo, hi = limits[name]

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .core import layout as L
-from .core.rhs import rhs_6dof, rhs_longitudinal
+from .core.rhs import KIND_6DOF, KIND_LONGITUDINAL, STATUS_SINGULAR, model_rhs
 from .params.vehicle import ADDED_MASS_NAMES, DAMPING_TERMS, Vehicle
 
 MODEL_KINDS = ("6dof", "longitudinal")
@@ -35,6 +35,13 @@ INPUT_LONG_NAMES = {
     "bow_thrust": "bow thruster force (+y)",
 }
 LATERAL_INPUTS = ("rudder", "stern_thrust", "bow_thrust")
+STATE_LONG_NAMES.update({f"{INPUT_NAMES[i]}_actual":
+                         f"actuator position: {INPUT_LONG_NAMES[INPUT_NAMES[i]]}"
+                         for i in L.ACTUATED_INPUTS})
+# with actuator dynamics, the states after the body's: the actuators' positions
+ACTUATED_INPUT_NAMES = tuple(INPUT_NAMES[i] for i in L.ACTUATED_INPUTS)
+ACTUATOR_STATE_NAMES = tuple(f"{name}_actual" for name in ACTUATED_INPUT_NAMES)
+ACTUATOR_STATE_UNITS = tuple(INPUT_UNITS[i] for i in L.ACTUATED_INPUTS)
 
 _SIGN = {"fossen": 1.0, "eq13-printed": -1.0}
 
@@ -75,6 +82,26 @@ def pack_parameters(vehicle: Vehicle) -> np.ndarray:
     return p
 
 
+def pack_actuators(vehicle: Vehicle, limits: dict[str, tuple[float, float]],
+                   p: np.ndarray) -> None:
+    """Switch the actuator dynamics on in a parameter vector (``core.actuator_dynamics``)."""
+    a, env = vehicle.actuators, vehicle.environment
+    rho_g = env.water_density_kgm3 * env.gravity_ms2
+    fin_rate = np.radians(a.fin_rate_deg_per_s)
+    # Delta_B = rho g Delta_V: the pump's volume rate as a buoyancy rate (for the eq. 15
+    # engine model this linear conversion is an approximation)
+    taus = (a.pump_time_constant_s, a.mass_shift_time_constant_s, a.fin_time_constant_s,
+            a.fin_time_constant_s, a.thruster_time_constant_s)
+    rates = (rho_g * a.pump_rate_L_per_s * 1e-3, a.mass_shift_speed_m_per_s, fin_rate,
+             fin_rate, np.inf)
+    p[L.P_ACTUATORS] = 1.0
+    for k, name in enumerate(ACTUATED_INPUT_NAMES):
+        p[L.P_ACT_LO + k], p[L.P_ACT_HI + k] = limits[name]
+        p[L.P_ACT_TAU + k], p[L.P_ACT_RATE + k] = taus[k], rates[k]
+    p[L.P_PUMP_POWER_RATE] = rho_g * vehicle.energy.pump_efficiency * a.pump_power_W
+    p[L.P_P_ATM] = vehicle.energy.atmospheric_pressure_Pa
+
+
 def longitudinal_obstacles(vehicle: Vehicle) -> list[str]:
     """Why the vertical plane is not invariant for ``vehicle`` (empty if it is).
 
@@ -109,9 +136,21 @@ class GliderModel:
     kind
         ``"6dof"`` (12 states: eta = [x, y, z, phi, theta, psi], nu = [u, v, w, p, q, r])
         or ``"longitudinal"`` (6 states: x, z, theta, u, w, q; eqs. 13a, 13c, 13e).
+    actuators
+        If true, the actuators' positions are states after the body's
+        (``ACTUATOR_STATE_NAMES``, e.g. ``elevator_actual``) that follow the commanded
+        inputs with the lags and rate limits of the vehicle's ``[actuators]`` table;
+        commands beyond the actuator limits saturate instead of being refused. If false
+        (default) the inputs act instantaneously, as in the paper.
+    free_surface
+        If true, the buoyancy falls linearly from full to none while the hull (height
+        ``diameter_m``) crosses z = 0, so that a buoyant vehicle floats at the surface
+        instead of rising through it. If false (default), deep water everywhere, as in
+        the paper.
     """
 
-    def __init__(self, vehicle: Vehicle, kind: str = "6dof"):
+    def __init__(self, vehicle: Vehicle, kind: str = "6dof", *, actuators: bool = False,
+                 free_surface: bool = False):
         if kind not in MODEL_KINDS:
             raise ValueError(f"model = {kind!r} is not one of {', '.join(MODEL_KINDS)}")
         if kind == "longitudinal":
@@ -121,13 +160,22 @@ class GliderModel:
                                  + "; ".join(obstacles))
         self.vehicle = vehicle
         self.kind = kind
+        self.actuators = bool(actuators)
+        self.free_surface = bool(free_surface)
         self.params = pack_parameters(vehicle)
+        if free_surface:
+            self.params[L.P_SURFACE_HEIGHT] = vehicle.diameter_m
         self.work = np.zeros(L.N_WORK)
-        self.kernel = rhs_6dof if kind == "6dof" else rhs_longitudinal
+        self._kind_code = KIND_6DOF if kind == "6dof" else KIND_LONGITUDINAL
         index = L.LONG_TO_6DOF if kind == "longitudinal" else tuple(range(L.N_STATES_6DOF))
         self.state_index = index
         self.state_names = tuple(STATE_NAMES_6DOF[i] for i in index)
         self.state_units = tuple(STATE_UNITS_6DOF[i] for i in index)
+        self.n_body_states = len(index)
+        if actuators:
+            pack_actuators(vehicle, self.input_limits(), self.params)
+            self.state_names += ACTUATOR_STATE_NAMES
+            self.state_units += ACTUATOR_STATE_UNITS
         self.input_names = INPUT_NAMES
         self.input_units = INPUT_UNITS
 
@@ -147,7 +195,7 @@ class GliderModel:
             raise ValueError(f"dynamics needs x of shape ({self.n_states},) and u of shape "
                              f"({self.n_inputs},), got {x.shape} and {u.shape}")
         dx = np.empty(self.n_states)
-        if not self.kernel(x, u, self.params, self.work, dx):
+        if model_rhs(self._kind_code, x, u, self.params, self.work, dx) == STATUS_SINGULAR:
             raise FloatingPointError("mass matrix M_RB + M_A is singular")
         return dx
 
@@ -172,8 +220,23 @@ class GliderModel:
         """Embed a state of this model in the 12-state 6-DOF vector (zeros elsewhere)."""
         x = np.asarray(x, dtype=float)
         full = np.zeros(x.shape[:-1] + (L.N_STATES_6DOF,))
-        full[..., list(self.state_index)] = x
+        full[..., list(self.state_index)] = x[..., :self.n_body_states]
         return full
 
+    def initial_state(self, body=None, commands=None) -> np.ndarray:
+        """A full state: the body states (zeros if None) and, with actuator dynamics, the
+        actuators resting at ``commands`` (input name -> value; others at 0), clipped."""
+        x = np.zeros(self.n_states)
+        if body is not None:
+            x[:self.n_body_states] = body
+        if self.actuators:
+            limits = self.input_limits()
+            for k, name in enumerate(ACTUATED_INPUT_NAMES):
+                lo, hi = limits[name]
+                x[self.n_body_states + k] = min(max((commands or {}).get(name, 0.0), lo), hi)
+        return x
+
     def __repr__(self) -> str:
-        return f"GliderModel({self.vehicle.name!r}, kind={self.kind!r})"
+        extras = "".join(f", {k}=True" for k in ("actuators", "free_surface")
+                         if getattr(self, k))
+        return f"GliderModel({self.vehicle.name!r}, kind={self.kind!r}{extras})"

@@ -17,7 +17,14 @@ import numpy as np
 
 from . import __version__
 from .core.kinematics import ned_velocities
-from .model import INPUT_LONG_NAMES, STATE_LONG_NAMES, STATE_NAMES_6DOF, GliderModel
+from .core import layout as L
+from .model import (
+    ACTUATED_INPUT_NAMES,
+    INPUT_LONG_NAMES,
+    STATE_LONG_NAMES,
+    STATE_NAMES_6DOF,
+    GliderModel,
+)
 
 # CF-style unit strings for the model's unit labels
 _CF_UNITS = {"m/s": "m s-1", "rad/s": "rad s-1"}
@@ -57,6 +64,9 @@ class SimResult:
         Time and state where the integration stopped (may lie between grid points).
     solver : dict
         Method, tolerances, and counts of steps and right-hand-side evaluations.
+    extra_variables : dict
+        Further per-sample variables {name: (values, attrs)} written with the others
+        (a mission's leg and phase, for instance).
     """
 
     t: np.ndarray
@@ -70,6 +80,7 @@ class SimResult:
     solver: dict
     event_times: dict = field(default_factory=dict)
     scenario: Any = None
+    extra_variables: dict = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:
@@ -111,6 +122,43 @@ class SimResult:
         if name not in self.input_names:
             raise KeyError(f"unknown input {name!r} (inputs: {', '.join(self.input_names)})")
         return self.inputs[:, self.input_names.index(name)]
+
+    def actuator(self, name: str) -> np.ndarray:
+        """Where an actuator was (SI units): its state, at its stops, with actuator
+        dynamics; the command itself without (instantaneous actuators)."""
+        command = self.input(name)
+        if not self.model.actuators or name not in ACTUATED_INPUT_NAMES:
+            return command
+        lo, hi = self.model.input_limits()[name]
+        return np.clip(self.states[:, self.state_names.index(f"{name}_actual")], lo, hi)
+
+    def saturation(self) -> dict[str, dict]:
+        """Where and how long each actuator saturated, on the output grid: commanded
+        beyond its travel ("position", the command clipped) or moving at its rate limit
+        ("rate"). {actuator: {"position_s", "rate_s", "intervals": [[t0, t1, kind]]}}; a
+        sample counts for the interval up to the next one."""
+        out = {}
+        if len(self.t) < 2:
+            return out
+        limits = self.model.input_limits()
+        dt = np.diff(self.t)
+        for name in ACTUATED_INPUT_NAMES:
+            lo, hi = limits[name]
+            cmd = self.input(name)[:-1]
+            span = max(hi - lo, 1e-300)
+            flags = {"position": (cmd < lo - 1e-9 * span) | (cmd > hi + 1e-9 * span)}
+            if self.model.actuators:
+                k = ACTUATED_INPUT_NAMES.index(name)
+                rate = np.diff(self.actuator(name)) / dt
+                limit = np.full(dt.size, self.model.params[L.P_ACT_RATE + k])
+                if name == "buoyancy_change":  # pumping out is power-limited too
+                    limit = np.where(rate > 0, np.minimum(limit, _pump_rate_limit(self)), limit)
+                flags["rate"] = np.abs(rate) >= 0.999 * limit
+            entry = {f"{kind}_s": float(np.sum(dt[f])) for kind, f in flags.items()}
+            entry["intervals"] = [[float(self.t[a]), float(self.t[b]), kind]
+                                  for kind, f in flags.items() for a, b in _runs(f)]
+            out[name] = entry
+        return out
 
     def outputs(self) -> dict[str, np.ndarray]:
         """Derived outputs by name (see :data:`OUTPUTS` for units)."""
@@ -170,6 +218,7 @@ class SimResult:
             "final_state_units": dict(zip(self.state_names, self.state_units, strict=True)),
             "events": self.event_times,
             "energy": _energy_summary(self),
+            "saturation": self.saturation() if self.model.actuators else None,
             "solver": self.solver,
             "hugsim_version": __version__,
         }
@@ -193,6 +242,7 @@ class SimResult:
             if name == "depth":
                 attrs.update(standard_name="depth", positive="down")
             data[name] = (values, attrs)
+        data.update(self.extra_variables)
         time_attrs = {"units": "s", "long_name": "time since the start of the run",
                       "standard_name": "time", "axis": "T"}
         global_attrs = {
@@ -250,6 +300,8 @@ class SimResult:
         columns += [(f"{n} [{u}]", self.states[:, k]) for k, (n, u) in enumerate(states)]
         columns += [(f"input_{n} [{u}]", self.inputs[:, k]) for k, (n, u) in enumerate(inputs)]
         columns += [(f"{n} [{OUTPUTS[n][0]}]", v) for n, v in out.items()]
+        columns += [(f"{n} [{a.get('units', '1')}]", v)
+                    for n, (v, a) in self.extra_variables.items()]
         header = ",".join(c for c, _ in columns)
         table = np.column_stack([v for _, v in columns]) if len(self.t) else \
             np.zeros((0, len(columns)))
@@ -264,6 +316,21 @@ class SimResult:
     def __repr__(self) -> str:
         return (f"SimResult({self.vehicle.name!r}, {self.model.kind}, status={self.status!r}, "
                 f"t_final={self.t_final:.6g} s, {len(self.t)} samples)")
+
+
+def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
+    """(start, end) sample indices of each run of True in ``flags`` (end exclusive, so
+    that flags[i] covers t[i] to t[i + 1])."""
+    edges = np.diff(np.concatenate([[0], flags.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True))
+
+
+def _pump_rate_limit(result) -> np.ndarray:
+    """The pump's buoyancy-rate limit over each output interval (power-limited at depth)."""
+    p = result.model.params
+    depth = np.maximum(result.state("z")[:-1], 0.0)
+    rho_g = p[L.P_RHO] * p[L.P_G]
+    return p[L.P_PUMP_POWER_RATE] / (rho_g * depth + p[L.P_P_ATM])
 
 
 def _energy_summary(result) -> dict | None:

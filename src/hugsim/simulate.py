@@ -243,8 +243,8 @@ def _rhs(model: GliderModel, inputs):
         if u.shape != (N_INPUTS,) or not np.all(np.isfinite(u)):
             raise ValueError(f"the input function must return {N_INPUTS} finite numbers "
                              f"({', '.join(model.input_names)}), got {u!r} at t = {t:g} s")
-        bad = np.flatnonzero((u < lo) | (u > hi))
-        if bad.size:
+        bad = np.flatnonzero((u < lo) | (u > hi)) if not model.actuators else ()
+        if len(bad):
             name = model.input_names[bad[0]]
             raise InputLimitError(f"input function: {name} = {u[bad[0]]:.6g} at t = {t:g} s "
                                   f"is outside the limits {limits[name]}")

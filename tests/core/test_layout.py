@@ -6,7 +6,8 @@ from hugsim.core import layout as L
 from hugsim.model import pack_parameters
 from hugsim.params.vehicle import ADDED_MASS_NAMES, DAMPING_TERMS
 
-BLOCKS = {"P_ADDED_MASS": 36, "P_DAMPING": L.N_DAMPING}
+BLOCKS = {"P_ADDED_MASS": 36, "P_DAMPING": L.N_DAMPING, "P_ACT_LO": L.N_ACTUATORS,
+          "P_ACT_HI": L.N_ACTUATORS, "P_ACT_TAU": L.N_ACTUATORS, "P_ACT_RATE": L.N_ACTUATORS}
 
 
 def test_damping_indices_follow_damping_terms():
@@ -45,7 +46,10 @@ def test_state_and_input_slots():
 
 def test_work_buffer_regions_do_not_overlap():
     regions = [(L.WORK_MASS, 36), (L.WORK_TAU, 6), (L.WORK_STATE, 12), (L.WORK_SUB, 9),
-               (L.WORK_SUB_RHS, 3)]
+               (L.WORK_SUB_RHS, 3), (L.WORK_INV, 36), (L.WORK_SUB_INV, 9),
+               (L.WORK_SCRATCH, 72), (L.WORK_KEY_MASS, 1), (L.WORK_KEY_INV, 1),
+               (L.WORK_KEY_SUB_INV, 1), (L.WORK_OK_MASS, 1), (L.WORK_OK_INV, 1),
+               (L.WORK_OK_SUB_INV, 1), (L.WORK_ACT_INPUTS, L.N_INPUTS)]
     used = [i for start, size in regions for i in range(start, start + size)]
     assert len(used) == len(set(used))
     assert max(used) < L.N_WORK

@@ -63,7 +63,7 @@ def simulate_sampled(model, law: Callable[[float, np.ndarray, float], Mapping[st
         u = np.zeros(N_INPUTS)
         for name, value in commands.items():
             u[model.input_names.index(name)] = value
-        if np.any(u < lo) or np.any(u > hi):
+        if not model.actuators and (np.any(u < lo) or np.any(u > hi)):
             Inputs(commands).check_limits(model)  # raises, naming the input and its limit
         (status, why, _, n_out, t_final, y_final, t_event, _, _, _,
          y_bad) = I.integrate_dp54(kind, x, span, span, times, u, offsets, modes,

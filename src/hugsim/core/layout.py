@@ -63,7 +63,25 @@ P_RESTORING_SIGN = _A + 14  # +1 Fossen (-g(eta) on the right), -1 as printed in
 P_AOA = _A + 15
 P_KD0, P_KD, P_KL0, P_KL, P_KM0, P_KM = _A + 16, _A + 17, _A + 18, _A + 19, _A + 20, _A + 21
 P_KBETA, P_KMR, P_KMY = _A + 22, _A + 23, _A + 24
-N_PARAMS = _A + 25
+# Free surface: the hull height over which the displaced volume goes from full (z >= h/2)
+# to none (z <= -h/2) as the vehicle breaks the surface; 0 = deep water everywhere.
+P_SURFACE_HEIGHT = _A + 25
+# Actuator dynamics (``core.actuator_dynamics``): 1 when the state vector carries the
+# actuators' positions after the body states, 0 when the inputs act instantaneously.
+P_ACTUATORS = _A + 26
+# Per actuator (order ACTUATED_INPUTS): position limits, lag time constant [s], rate limit.
+_B = _A + 27
+N_ACTUATORS = 5
+ACTUATED_INPUTS = (U_BUOYANCY, U_MASS_SHIFT, U_ELEVATOR, U_RUDDER, U_THRUST)
+P_ACT_LO = _B
+P_ACT_HI = _B + N_ACTUATORS
+P_ACT_TAU = _B + 2 * N_ACTUATORS
+P_ACT_RATE = _B + 3 * N_ACTUATORS
+# Pumping out at depth is power-limited: d(Delta_B)/dt <= P_PUMP_POWER_RATE / p_abs with
+# P_PUMP_POWER_RATE = rho g eta_pump P_pump [N Pa / s] and p_abs = rho g max(z, 0) + p_atm.
+P_PUMP_POWER_RATE = _B + 4 * N_ACTUATORS
+P_P_ATM = _B + 4 * N_ACTUATORS + 1
+N_PARAMS = _B + 4 * N_ACTUATORS + 2
 
 # Scratch buffer of the right-hand side (allocated once per run, reused). M depends only on
 # the moving-mass shift, so M and its inverses are kept with the shift they belong to and
@@ -80,4 +98,5 @@ WORK_SCRATCH = 111  # 72 slots: the augmented matrix of a Gauss-Jordan inversion
 # valid only while its flag is 1 (a zeroed buffer has every cache invalid)
 WORK_KEY_MASS, WORK_KEY_INV, WORK_KEY_SUB_INV = 183, 184, 185
 WORK_OK_MASS, WORK_OK_INV, WORK_OK_SUB_INV = 186, 187, 188
-N_WORK = 189
+WORK_ACT_INPUTS = 189  # 7 slots: the inputs the body feels (actuator positions)
+N_WORK = 196

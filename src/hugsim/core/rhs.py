@@ -5,7 +5,11 @@
 
 with M = M_RB + M_A (eqs. 6, 11), C = C_RB + C_A in Kirchhoff form, tau_D the damping and
 lift terms (eq. 10), g(eta) the restoring vector (eq. 9) with B = rho g V + Delta_B, and
-tau_C the actuators (eq. 12). A vehicle with the angle-of-attack hydrodynamic model
+tau_C the actuators (eq. 12). With actuator dynamics on (``layout.P_ACTUATORS``) the
+state carries the actuators' positions after the body states, the body feels those
+positions, and the commands drive them (``core.actuator_dynamics``). With a free surface
+(``layout.P_SURFACE_HEIGHT`` > 0) the buoyancy falls linearly from full to none as the hull
+height crosses z = 0 (a wall-sided hull; no wave making, no change of added mass). A vehicle with the angle-of-attack hydrodynamic model
 (``core.lift_drag``) adds its lift, drag and moment to tau_D. The moving-mass shift moves the CG (eq. 14), so M is
 assembled on every call. s_C = s_g = +1 are Fossen's signs; -1 reproduces the sign
 structure printed in eq. 13 (paper notes 1 and 2).
@@ -23,6 +27,7 @@ from math import isfinite
 from numba import njit
 
 from . import layout as L
+from .actuator_dynamics import actuator_positions, actuator_rates
 from .actuators import control_forces, moving_mass_cg_x
 from .damping import damping_forces
 from .hydrostatics import restoring_vector
@@ -37,6 +42,15 @@ from .schedule import evaluate_schedules
 def _cached(work, ok, key, shift):
     """Whether a cache slot holds what was built for this moving-mass shift."""
     return work[ok] == 1.0 and work[key] == shift
+
+
+@njit(cache=True, inline="always")
+def submerged_fraction(z, prm):
+    """Fraction of the displaced volume under water at depth z (1 without a free surface)."""
+    h = prm[L.P_SURFACE_HEIGHT]
+    if h <= 0.0:
+        return 1.0
+    return min(max(0.5 + z / h, 0.0), 1.0)
 
 
 @njit(cache=True)
@@ -70,7 +84,8 @@ def generalized_forces(x, inputs, prm, work):
     c0, c1, c2, c3, c4, c5 = coriolis_forces(mass, u, v, w, p, q, r)
     d0, d1, d2, d3, d4, d5 = hydrodynamic_forces(u, v, w, p, q, r, prm)
     weight = m * prm[L.P_G]
-    buoyancy = prm[L.P_RHO] * prm[L.P_G] * prm[L.P_VOLUME] + inputs[L.U_BUOYANCY]
+    buoyancy = (prm[L.P_RHO] * prm[L.P_G] * prm[L.P_VOLUME] + inputs[L.U_BUOYANCY]) \
+        * submerged_fraction(x[L.X_Z], prm)
     g0, g1, g2, g3, g4, g5 = restoring_vector(phi, theta, weight, buoyancy, xg, yg, zg,
                                               prm[L.P_XB], prm[L.P_YB], prm[L.P_ZB])
     t0, t1, t2, t3, t4, t5 = control_forces(u, v, w, inputs, prm)
@@ -149,11 +164,21 @@ STATUS_NONFINITE = 2
 
 @njit(cache=True)
 def model_rhs(kind, x, inputs, prm, work, dx):
-    """The model's right-hand side with a status: STATUS_OK, _SINGULAR or _NONFINITE."""
+    """The model's right-hand side with a status: STATUS_OK, _SINGULAR or _NONFINITE.
+
+    With actuator dynamics, ``inputs`` are the commands and x ends with the actuators.
+    """
+    n_body = L.N_STATES_6DOF if kind == KIND_6DOF else L.N_STATES_LONG
+    felt = inputs
+    if prm[L.P_ACTUATORS] != 0.0:
+        felt = work[L.WORK_ACT_INPUTS:L.WORK_ACT_INPUTS + L.N_INPUTS]
+        actuator_positions(x, n_body, inputs, prm, felt)
+        depth = x[L.X_Z] if kind == KIND_6DOF else x[1]
+        actuator_rates(x, n_body, depth, inputs, prm, dx)
     if kind == KIND_6DOF:
-        ok = rhs_6dof(x, inputs, prm, work, dx)
+        ok = rhs_6dof(x[:n_body], felt, prm, work, dx[:n_body])
     else:
-        ok = rhs_longitudinal(x, inputs, prm, work, dx)
+        ok = rhs_longitudinal(x[:n_body], felt, prm, work, dx[:n_body])
     if not ok:
         return STATUS_SINGULAR
     for k in range(dx.shape[0]):

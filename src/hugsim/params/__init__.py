@@ -4,6 +4,7 @@ from .errors import Finding, UnphysicalVehicleError, UnphysicalVehicleWarning, V
 from .load import load_vehicle, preset_names, resolve_vehicle_path, vehicle_from_dict
 from .validate import validate_vehicle
 from .vehicle import (
+    Actuators,
     AddedMass,
     BuoyancyEngine,
     Damping,
@@ -22,7 +23,7 @@ from .vehicle import (
 )
 
 __all__ = [
-    "AddedMass", "BuoyancyEngine", "Damping", "Energy", "Environment", "Equations", "Fin",
+    "Actuators", "AddedMass", "BuoyancyEngine", "Damping", "Energy", "Environment", "Equations", "Fin",
     "Finding",
     "Hydrostatics", "Inertia", "LiftDrag", "MovingMass", "RigidBody", "Thruster", "TunnelThruster",
     "UnphysicalVehicleError", "UnphysicalVehicleWarning", "Vehicle", "VehicleFileError",

@@ -26,6 +26,7 @@ from .vehicle import (
     LIFT_DRAG_TERMS,
     RESTORING_CHOICES,
     TRANSLATIONAL_DAMPING_TERMS,
+    Actuators,
     AddedMass,
     BuoyancyEngine,
     Damping,
@@ -79,9 +80,10 @@ _SCHEMA = {
     "hydrodynamics": {"model": (HYDRODYNAMIC_MODEL_CHOICES, OPTIONAL)},
     "lift_drag": {k: ("num", OPTIONAL) for k in LIFT_DRAG_TERMS},
     "energy": {f.name: ("num", OPTIONAL) for f in dataclasses.fields(Energy)},
+    "actuators": {f.name: ("num", OPTIONAL) for f in dataclasses.fields(Actuators)},
 }
 _OPTIONAL_SECTIONS = ("stern_thruster", "bow_thruster", "equations", "added_mass", "damping",
-                      "hydrodynamics", "lift_drag", "energy")
+                      "hydrodynamics", "lift_drag", "energy", "actuators")
 
 
 def preset_names() -> list[str]:
@@ -231,5 +233,6 @@ def vehicle_from_dict(data: dict, *, source: str = "<dict>") -> Vehicle:
         hydrodynamic_model=hydro,
         lift_drag=LiftDrag(**sec["lift_drag"]),
         energy=Energy(**sec["energy"]),
+        actuators=Actuators(**sec["actuators"]),
         source=source,
     )

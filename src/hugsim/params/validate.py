@@ -8,6 +8,8 @@ dissipative damping, ordered limits, and equations with Newton's signs.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from .errors import Finding
@@ -40,6 +42,13 @@ def _energy(v: Vehicle) -> list[Finding]:
             for k in ("thruster_standby_W", "hotel_W", "moving_mass_J_per_m", "fin_J_per_rad",
                       "battery_Wh", "atmospheric_pressure_Pa") if getattr(e, k) < 0]
     return out
+
+
+def _actuators(v: Vehicle) -> list[Finding]:
+    a = v.actuators
+    return [Finding(f"actuators.{f.name}", getattr(a, f.name),
+                    "a rate, power or time constant must be > 0")
+            for f in dataclasses.fields(a) if not getattr(a, f.name) > 0]
 
 
 def _lift_drag(v: Vehicle) -> list[Finding]:
@@ -201,7 +210,8 @@ def _equations(v: Vehicle) -> list[Finding]:
 
 RULES = {"positive": _positive, "inertia": _inertia, "mass_matrices": _mass_matrices,
          "damping": _damping, "limits": _limits, "moving_mass": _moving_mass,
-         "equations": _equations, "lift_drag": _lift_drag, "energy": _energy}
+         "equations": _equations, "lift_drag": _lift_drag, "energy": _energy,
+         "actuators": _actuators}
 # the vehicle-file sections each rule reads
 RULE_SECTIONS = {
     "positive": {"vehicle", "environment", "rigid_body", "hydrostatics"},
@@ -214,5 +224,6 @@ RULE_SECTIONS = {
     "equations": {"equations"},
     "lift_drag": {"lift_drag", "hydrodynamics"},
     "energy": {"energy"},
+    "actuators": {"actuators"},
 }
 

@@ -257,6 +257,27 @@ class Energy:
 
 
 @dataclass(frozen=True)
+class Actuators:
+    """Actuator dynamics, used when a model is built with ``actuators=True``
+    (:mod:`hugsim.core.actuator_dynamics`): a first-order lag with a rate limit each.
+
+    The defaults are round figures for a 70 kg hybrid glider (the paper gives none): a
+    pump that moves 10 mL/s at the surface from 10 W of electrical power (so it slows
+    below ~40 m: eta P / p_abs), a moving mass travelling 5 mm/s, fins at 30 deg/s with a
+    0.2 s lag, a thruster that spins up in 1 s.
+    """
+
+    pump_rate_L_per_s: float = 0.01
+    pump_power_W: float = 10.0
+    pump_time_constant_s: float = 1.0
+    mass_shift_speed_m_per_s: float = 0.005
+    mass_shift_time_constant_s: float = 0.5
+    fin_rate_deg_per_s: float = 30.0
+    fin_time_constant_s: float = 0.2
+    thruster_time_constant_s: float = 1.0
+
+
+@dataclass(frozen=True)
 class Vehicle:
     """A complete hybrid-underwater-glider description in SI units."""
 
@@ -279,6 +300,7 @@ class Vehicle:
     hydrodynamic_model: str = "derivatives"
     lift_drag: LiftDrag = LiftDrag()
     energy: Energy = Energy()
+    actuators: Actuators = Actuators()
     description: str = ""
     source: str = ""
 

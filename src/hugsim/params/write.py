@@ -43,7 +43,7 @@ def vehicle_to_toml(vehicle: Vehicle, *, header: str = "",
         sections.append(("lift_drag", d["lift_drag"]))
     sections += [("damping", d["damping"]["coefficients"])]
     for name in ("thruster", "elevator", "rudder", "stern_thruster", "bow_thruster",
-                 "moving_mass", "buoyancy_engine", "equations", "energy"):
+                 "moving_mass", "buoyancy_engine", "equations", "energy", "actuators"):
         table = {k: v for k, v in d[name].items() if v is not None}
         if name == "elevator":
             table.pop("roll_arm_z_m")  # the elevator has no roll arm in the file format
