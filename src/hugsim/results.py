@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 
 from . import __version__
-from .core.kinematics import ned_velocities
 from .core import layout as L
+from .core.kinematics import ned_velocities
 from .model import (
     ACTUATED_INPUT_NAMES,
     INPUT_LONG_NAMES,

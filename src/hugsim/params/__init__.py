@@ -23,8 +23,8 @@ from .vehicle import (
 )
 
 __all__ = [
-    "Actuators", "AddedMass", "BuoyancyEngine", "Damping", "Energy", "Environment", "Equations", "Fin",
-    "Finding",
+    "Actuators", "AddedMass", "BuoyancyEngine", "Damping", "Energy", "Environment",
+    "Equations", "Fin", "Finding",
     "Hydrostatics", "Inertia", "LiftDrag", "MovingMass", "RigidBody", "Thruster", "TunnelThruster",
     "UnphysicalVehicleError", "UnphysicalVehicleWarning", "Vehicle", "VehicleFileError",
     "load_vehicle", "preset_names", "resolve_vehicle_path", "validate_vehicle",
