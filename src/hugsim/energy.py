@@ -94,8 +94,9 @@ def energy_budget(result) -> EnergyBudget:
     pump = np.where(dv > 0, pressure * dv, 0.0) / e.pump_efficiency
     # thruster: T u / eta over each interval (trapezoid), plus standby while it runs
     thrust = result.actuator("thrust") * v.thruster.max_thrust_N
+    # standby while the thruster is commanded on (its spin-down tail is not "on")
     power = np.maximum(thrust * u, 0.0) / e.propulsive_efficiency \
-        + np.where(thrust > 0, e.thruster_standby_W, 0.0)
+        + np.where(result.input("thrust") > 0, e.thruster_standby_W, 0.0)
     thr = 0.5 * (power[1:] + power[:-1]) * dt
     mm = e.moving_mass_J_per_m * np.abs(np.diff(result.actuator("mass_shift")))
     fins = e.fin_J_per_rad * (np.abs(np.diff(result.actuator("elevator")))

@@ -1,0 +1,380 @@
+"""Fly a mission: the legs' logic and autopilots at the mission's sample rate, the vehicle
+with actuator dynamics and a free surface in between.
+
+Every ``sample_s`` seconds the current leg looks at the state, decides its phase and its
+commands, and says whether it is done; the commands are held (zero-order hold) while the
+compiled integrator advances the model (:class:`hugsim.control.sampled.HoldStepper`). All
+controller and mission state lives in the leg objects here, none in the ODE.
+
+Glide legs fly the trimmed dive and climb set points open loop and switch between them at
+the depth limits. The buoyancy pump needs time to turn the vehicle round, so a dive
+inflects before the limit: when the depth it would still travel while the pump reverses
+the net buoyancy, predicted from the current vertical speed and the pump's rate at that
+depth, reaches the limit; what the prediction missed at one inflection corrects the next.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..control.autopilot import DepthAutopilot, HeadingAutopilot, SpeedAutopilot
+from ..control.sampled import HoldStepper
+from ..core import layout as L
+from ..energy import CONSUMERS, energy_budget
+from ..model import GliderModel
+from ..results import SimResult
+from .plan import LegPlan, MissionPlan, plan_mission
+from .spec import GlideLeg, Mission, PropelledLeg, SurfaceLeg
+
+PHASES = ("descent", "inflection", "ascent", "propelled", "surface", "drift")
+DEPTH_TOLERANCE_M = 1.0  # the hold and turn-round tolerances the leg reports check
+SPEED_TOLERANCE = 0.05
+
+
+class _State:
+    """Named views of one state vector (body states by name, the depth rate)."""
+
+    def __init__(self, model: GliderModel):
+        names = model.state_names
+        self.iz, self.itheta, self.iu, self.iw = (names.index(s) for s in ("z", "theta", "u",
+                                                                          "w"))
+        six = model.kind == "6dof"
+        self.iphi, self.iv = (names.index("phi"), names.index("v")) if six else (None, None)
+        self.ix, self.iy = names.index("x"), (names.index("y") if six else None)
+        self.ib = names.index("buoyancy_change_actual") if model.actuators else None
+
+    def depth_rate(self, x) -> float:
+        """dz/dt in NED (eq. 2): -u sin(theta) + (v sin(phi) + w cos(phi)) cos(theta)."""
+        th = x[self.itheta]
+        phi = x[self.iphi] if self.iphi is not None else 0.0
+        v = x[self.iv] if self.iv is not None else 0.0
+        return -x[self.iu] * math.sin(th) + (v * math.sin(phi) + x[self.iw] * math.cos(phi)) \
+            * math.cos(th)
+
+    def position(self, x) -> tuple[float, float]:
+        return x[self.ix], (x[self.iy] if self.iy is not None else 0.0)
+
+
+class _Leg:
+    """One leg's logic: ``start(t, x)``, then ``step(t, x, dt) -> (commands, phase, done)``
+    each sample; ``report()`` its checks after the run."""
+
+    def __init__(self, plan: LegPlan, model: GliderModel, mission: Mission):
+        self.plan, self.leg, self.model, self.mission = plan, plan.leg, model, mission
+        self.s = _State(model)
+        self.t0 = 0.0
+
+    def start(self, t, x):
+        self.t0 = t
+        self.distance = 0.0
+        self.last_position = self.s.position(x)
+
+    def _advance_odometer(self, x):
+        p = self.s.position(x)
+        self.distance += math.hypot(p[0] - self.last_position[0], p[1] - self.last_position[1])
+        self.last_position = p
+
+    def _altitude_reached(self, z, margin=0.0) -> bool:
+        a = getattr(self.leg, "min_altitude_m", None)
+        return a is not None and self.mission.bottom_depth_m - z - margin <= a
+
+    def report(self) -> dict:
+        return {}
+
+
+class _Glide(_Leg):
+    def __init__(self, plan, model, mission):
+        super().__init__(plan, model, mission)
+        self.dive = _commands(plan.dive)
+        self.climb = _commands(plan.climb)
+        self.extremes: list[tuple[str, float, float]] = []  # (limit kind, limit, reached)
+        self.correction = {"bottom": 0.0, "top": 0.0}
+
+    def start(self, t, x):
+        super().start(t, x)
+        self.half_cycles = 0
+        # a leg entered while rising (after a climb) turns down first; that turn is the
+        # previous leg's, so it is neither checked nor learnt from
+        rising = self.s.depth_rate(x) < 0
+        self.phase, self.turning = ("inflection", "entry") if rising else ("descent", None)
+        self.extreme = x[self.s.iz]
+
+    def _bottom(self) -> float:
+        limit = self.leg.bottom_depth_m
+        if self.leg.min_altitude_m is not None:
+            limit = min(limit, self.mission.bottom_depth_m - self.leg.min_altitude_m)
+        return limit
+
+    def _travel_while_turning(self, x, zdot, toward) -> float:
+        """Depth still travelled while the pump reverses the net buoyancy: the vertical
+        speed falls like sqrt(net buoyancy) while the buoyancy ramps to zero at the pump's
+        rate (2/3 of |zdot| T), plus the pump's lag."""
+        p = self.model.params
+        b = x[self.s.ib]
+        target = toward["buoyancy_change"]
+        rate = p[L.P_ACT_RATE]
+        if target > b:  # pumping out: power-limited at depth
+            rho_g = p[L.P_RHO] * p[L.P_G]
+            rate = min(rate, p[L.P_PUMP_POWER_RATE]
+                       / (rho_g * max(x[self.s.iz], 0.0) + p[L.P_P_ATM]))
+        return abs(zdot) * (2.0 / 3.0 * abs(b) / rate + p[L.P_ACT_TAU])
+
+    def step(self, t, x, dt):
+        z, zdot = x[self.s.iz], self.s.depth_rate(x)
+        if self.leg.duration_s is not None and t - self.t0 >= self.leg.duration_s:
+            return self.dive, self.phase, True
+        if self.phase == "descent":
+            self.extreme = max(self.extreme, z)
+            stop = z + self._travel_while_turning(x, zdot, self.climb)
+            if stop >= self._bottom() - self.correction["bottom"]:
+                self.phase, self.turning = "inflection", "bottom"
+        elif self.phase == "ascent":
+            self.extreme = min(self.extreme, z)
+            stop = z - self._travel_while_turning(x, zdot, self.dive)
+            last = self.half_cycles + 1 == 2 * self.leg.yoyos
+            if last and z <= self.leg.top_depth_m:  # the last climb ends the leg at the top
+                self.half_cycles += 1
+                self._record("top", self.leg.top_depth_m)
+                return self.climb, "ascent", True
+            if not last and stop <= self.leg.top_depth_m + self.correction["top"]:
+                self.half_cycles += 1
+                self.phase, self.turning = "inflection", "top"
+        if self.phase == "inflection" and self.turning == "bottom":
+            self.extreme = max(self.extreme, z)
+            if zdot < 0:  # turned round: rising
+                self._record("bottom", self._bottom())
+                self.phase, self.half_cycles = "ascent", self.half_cycles + 1
+        elif self.phase == "inflection":
+            self.extreme = min(self.extreme, z)
+            if zdot > 0:  # turned round: sinking
+                if self.turning == "top":
+                    self._record("top", self.leg.top_depth_m)
+                self.phase, self.extreme = "descent", z
+        climbing = self.phase == "ascent" or (self.phase == "inflection"
+                                              and self.turning == "bottom")
+        return (self.climb if climbing else self.dive), self.phase, False
+
+    def _record(self, kind, limit):
+        self.extremes.append((kind, limit, float(self.extreme)))
+        # what the prediction missed here, the next turn of this kind anticipates
+        miss = self.extreme - limit if kind == "bottom" else limit - self.extreme
+        self.correction[kind] += miss
+
+    def report(self):
+        return {"turns": [{"at": kind, "limit_m": limit, "reached_m": reached,
+                           "error_m": reached - limit} for kind, limit, reached in
+                          self.extremes],
+                "yoyos_completed": self.half_cycles // 2}
+
+
+class _Propelled(_Leg):
+    def __init__(self, plan, model, mission):
+        super().__init__(plan, model, mission)
+        op = plan.level
+        self.base = _commands(op)
+        self.depth = DepthAutopilot.for_operating_point(op)
+        self.speed = SpeedAutopilot.for_operating_point(op)
+        self.heading = None
+        if model.kind == "6dof" and self.leg.heading_deg is not None:
+            self.heading = HeadingAutopilot.for_operating_point(op)
+        self.samples: list[tuple[float, float, float]] = []  # (t, depth error, speed error)
+
+    def start(self, t, x):
+        super().start(t, x)
+        for ap in (self.depth, self.speed, self.heading):
+            if ap is not None:
+                ap.reset()
+
+    def step(self, t, x, dt):
+        self._advance_odometer(x)
+        leg = self.leg
+        done = (leg.distance_m is not None and self.distance >= leg.distance_m) or \
+            (leg.duration_s is not None and t - self.t0 >= leg.duration_s) or \
+            self._altitude_reached(x[self.s.iz])
+        commands = dict(self.base)
+        commands.update(self.depth.command(leg.depth_m, x, dt))
+        commands.update(self.speed.command(leg.speed_ms, x, dt))
+        if self.heading is not None:
+            commands.update(self.heading.command(math.radians(leg.heading_deg), x, dt))
+        self.samples.append((t, x[self.s.iz] - leg.depth_m,
+                             (x[self.s.iu] - leg.speed_ms) / leg.speed_ms))
+        return commands, "propelled", done
+
+    def report(self):
+        """When the hold settled (depth within 1 m and speed within 5 % from then to the
+        leg's end), and the largest errors after that."""
+        if not self.samples:
+            return {}
+        t, dz, du = (np.array(c) for c in zip(*self.samples, strict=True))
+        inside = (np.abs(dz) <= DEPTH_TOLERANCE_M) & (np.abs(du) <= SPEED_TOLERANCE)
+        outside = np.flatnonzero(~inside)
+        k = 0 if outside.size == 0 else outside[-1] + 1
+        settled = k < t.size
+        after = slice(k, None)
+        return {"settled": bool(settled),
+                "settled_after_s": float(t[k] - self.t0) if settled else None,
+                "max_depth_error_after_settling_m": float(np.max(np.abs(dz[after])))
+                if settled else None,
+                "rms_depth_error_after_settling_m": float(np.sqrt(np.mean(dz[after] ** 2)))
+                if settled else None,
+                "max_speed_error_after_settling": float(np.max(np.abs(du[after])))
+                if settled else None,
+                "distance_m": self.distance}
+
+
+class _Surface(_Leg):
+    def start(self, t, x):
+        super().start(t, x)
+        self.t_surfaced = None
+
+    def step(self, t, x, dt):
+        if self.t_surfaced is None and x[self.s.iz] <= self.leg.surface_depth_m:
+            self.t_surfaced = t
+        if self.t_surfaced is None:
+            return self.plan.commands, "ascent", False
+        return self.plan.commands, "surface", t - self.t_surfaced >= self.leg.duration_s
+
+    def report(self):
+        return {"surfaced_at_s": self.t_surfaced}
+
+
+class _Drift(_Leg):
+    def start(self, t, x):
+        super().start(t, x)
+        self.z0 = x[self.s.iz]
+
+    def step(self, t, x, dt):
+        leg, z = self.leg, x[self.s.iz]
+        done = leg.duration_s is not None and t - self.t0 >= leg.duration_s
+        if leg.depth_m is not None:
+            done = done or (z - leg.depth_m) * (self.z0 - leg.depth_m) <= 0
+        return self.plan.commands, "drift", done
+
+
+def _commands(op) -> dict[str, float]:
+    return {name: float(v) for name, v in zip(op.model.input_names, op.u, strict=True)}
+
+
+_LEGS = {GlideLeg: _Glide, PropelledLeg: _Propelled, SurfaceLeg: _Surface}
+
+
+@dataclass
+class MissionResult:
+    """A flown mission: the run (with per-sample ``leg`` and ``phase``) and per-leg reports."""
+
+    plan: MissionPlan
+    result: SimResult
+    leg: np.ndarray  # (n,) 1-based leg index of each sample
+    phase: np.ndarray  # (n,) index into PHASES
+    legs: list[dict]
+
+    @property
+    def mission(self) -> Mission:
+        return self.plan.mission
+
+    def phase_names(self) -> np.ndarray:
+        return np.array(PHASES)[self.phase]
+
+    def summary(self) -> dict:
+        out = self.result.summary()
+        out["mission"] = self.mission.name
+        out["legs"] = self.legs
+        return out
+
+
+def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
+                rtol: float = 1e-6, atol: float = 1e-9) -> MissionResult:
+    """Fly a mission (a :class:`Mission`, a built-in name or a TOML path).
+
+    The vehicle flies with actuator dynamics and a free surface
+    (``GliderModel(actuators=True, free_surface=True)``); the set points come from
+    :func:`~hugsim.mission.plan.plan_mission`. The run stops at the end of the last leg,
+    at ``max_duration_s`` (status "event", message saying so) or on divergence.
+    """
+    plan = plan or plan_mission(mission)
+    mission = plan.mission
+    trim_model = plan.model
+    model = GliderModel(trim_model.vehicle, trim_model.kind, actuators=True, free_surface=True)
+    stepper = HoldStepper(model, rtol=rtol, atol=atol)
+    names = model.state_names
+    body = np.zeros(model.n_body_states)
+    body[names.index("z")] = mission.initial.depth_m
+    body[names.index("u")] = mission.initial.speed_ms
+    if "psi" in names:
+        body[names.index("psi")] = math.radians(mission.initial.heading_deg)
+    x = model.initial_state(body)
+    dt = mission.sample_s
+    legs = [_LEGS.get(type(lp.leg), _Drift)(lp, model, mission) for lp in plan.legs]
+    ts, xs, us, leg_of, phase_of = [], [], [], [], []
+    t, status, message = 0.0, "completed", "completed"
+    for k, leg in enumerate(legs):
+        leg.start(t, x)
+        leg.t_start = t
+        while True:
+            commands, phase, done = leg.step(t, x, dt)
+            if done:
+                break
+            if t >= mission.max_duration_s:
+                status = "event"
+                message = (f"stopped at max_duration_s = {mission.max_duration_s:g} s in "
+                           f"{plan.legs[k].label}")
+                break
+            u = stepper.command_vector(commands)
+            ts.append(t)
+            xs.append(x)
+            us.append(u)
+            leg_of.append(k + 1)
+            phase_of.append(PHASES.index(phase))
+            x_new, failure = stepper.advance(t, x, u, dt)
+            if failure is not None:
+                status, message = "diverged", f"{plan.legs[k].label}: {failure}"
+                break
+            x, t = x_new, t + dt
+        leg.t_end = t
+        if status != "completed":
+            break
+    if status == "completed":  # the final state, under the last commands
+        ts.append(t)
+        xs.append(x)
+        us.append(us[-1] if us else np.zeros(model.n_inputs))
+        leg_of.append(leg_of[-1] if leg_of else 1)
+        phase_of.append(phase_of[-1] if phase_of else 0)
+    leg_arr, phase_arr = np.array(leg_of, dtype=int), np.array(phase_of, dtype=int)
+    result = SimResult(
+        t=np.array(ts), states=np.array(xs).reshape(len(ts), model.n_states),
+        inputs=np.array(us).reshape(len(ts), model.n_inputs), model=model, status=status,
+        message=message, t_final=float(t), x_final=np.array(x), scenario=mission,
+        solver=dict(method="RK45", backend="compiled", rtol=rtol, atol=atol,
+                    sample_s=dt, controller="mission legs, zero-order hold"),
+        extra_variables={
+            "leg": (leg_arr.astype(float), {"units": "1", "long_name": "mission leg (1-based)",
+                                            "hugsim_kind": "mission"}),
+            "phase": (phase_arr.astype(float), {
+                "units": "1", "long_name": "mission phase", "hugsim_kind": "mission",
+                "flag_values": list(range(len(PHASES))), "flag_meanings": " ".join(PHASES)}),
+        })
+    return MissionResult(plan, result, leg_arr, phase_arr,
+                         _leg_reports(legs, plan, result, leg_arr))
+
+
+def _leg_reports(legs, plan, result, leg_arr) -> list[dict]:
+    """Each leg's times, distance, energy per consumer and its own checks."""
+    budget = energy_budget(result) if result.t.size > 1 else None
+    out = []
+    for k, (leg, lp) in enumerate(zip(legs, plan.legs, strict=True)):
+        if not hasattr(leg, "t_end"):
+            break
+        rows = np.flatnonzero(leg_arr == k + 1)
+        entry = {"leg": k + 1, "label": lp.label, "mode": lp.leg.mode,
+                 "start_s": leg.t_start, "end_s": leg.t_end}
+        if budget is not None and rows.size:
+            a, b = rows[0], min(rows[-1] + 1, result.t.size - 1)
+            entry["energy_J"] = {c: float(budget.cumulative[c][b] - budget.cumulative[c][a])
+                                 for c in CONSUMERS}
+            entry["total_energy_J"] = float(sum(entry["energy_J"].values()))
+        entry.update(leg.report())
+        out.append(entry)
+    return out

@@ -1,0 +1,435 @@
+"""Mission files: a vehicle, a model and a sequence of legs (glide, propelled, surface, drift).
+
+Missions are TOML (built-ins in ``hugsim/data/missions``). Every key is checked: an unknown
+key, a missing or mistyped value, a non-finite number or an impossible combination raises
+:class:`MissionFileError` naming the file, the leg (1-based, with its mode and name), the
+field, the value and what is allowed. :func:`hugsim.mission.plan.plan_mission` turns a
+:class:`Mission` into trimmed set points per leg.
+
+A mission file::
+
+    name = "my-survey"             # default: the file stem
+    vehicle = "hug-consistent"     # a preset, or a vehicle .toml path (relative to this file)
+    model = "longitudinal"         # or "6dof"
+    sample_s = 1.0                 # controller / mission-logic sample period [s]
+    max_duration_s = 86400.0       # safety stop [s]
+    bottom_depth_m = 60.0          # sea-floor depth, needed by any min_altitude_m
+
+    [initial]
+    depth_m = 0.0
+    speed_ms = 0.0
+    heading_deg = 0.0
+
+    [[legs]]
+    mode = "glide"                 # yo-yos between two depths at +-glide_angle_deg
+    yoyos = 2
+    top_depth_m = 5.0
+    bottom_depth_m = 40.0
+    glide_angle_deg = 25.0
+    speed_ms = 0.18
+
+    [[legs]]
+    mode = "surface"
+    duration_s = 60.0
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ..model import MODEL_KINDS
+from ..params import preset_names
+
+_MISSION_DIR = "data/missions"
+LEG_MODES = ("glide", "propelled", "surface", "drift")
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
+
+
+class MissionFileError(ValueError):
+    """A mission file or value that cannot be used; the message names the file, the leg and
+    the field."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class InitialConditions:
+    """Where the mission starts: depth [m], surge speed [m/s] and heading [deg]."""
+
+    depth_m: float = 0.0
+    speed_ms: float = 0.0
+    heading_deg: float = 0.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class GlideLeg:
+    """Unpowered yo-yos between ``top_depth_m`` and ``bottom_depth_m``: dives at
+    ``-glide_angle_deg`` and climbs at ``+glide_angle_deg``, at ``speed_ms``.
+
+    ``min_altitude_m`` inflects a dive early when the height above the mission's
+    ``bottom_depth_m`` falls below it; ``duration_s`` ends the leg early.
+    """
+
+    yoyos: int
+    top_depth_m: float
+    bottom_depth_m: float
+    glide_angle_deg: float
+    speed_ms: float
+    min_altitude_m: float | None = None
+    duration_s: float | None = None
+    name: str = ""
+    mode: str = field(default="glide", init=False)
+
+
+@dataclass(frozen=True, kw_only=True)
+class PropelledLeg:
+    """Powered level flight at ``depth_m`` and ``speed_ms`` (and ``heading_deg``, 6-DOF),
+    until the first of ``distance_m`` (horizontal, from the leg's start), ``duration_s``
+    and ``min_altitude_m`` (above the mission's ``bottom_depth_m``) is reached."""
+
+    depth_m: float
+    speed_ms: float
+    heading_deg: float | None = None
+    distance_m: float | None = None
+    duration_s: float | None = None
+    min_altitude_m: float | None = None
+    name: str = ""
+    mode: str = field(default="propelled", init=False)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SurfaceLeg:
+    """Rise to ``surface_depth_m`` (counts as surfaced) and stay ``duration_s`` there."""
+
+    duration_s: float
+    surface_depth_m: float = 0.5
+    name: str = ""
+    mode: str = field(default="surface", init=False)
+
+
+@dataclass(frozen=True, kw_only=True)
+class DriftLeg:
+    """Neutral commands until ``duration_s`` has passed or ``depth_m`` is reached."""
+
+    duration_s: float | None = None
+    depth_m: float | None = None
+    name: str = ""
+    mode: str = field(default="drift", init=False)
+
+
+Leg = GlideLeg | PropelledLeg | SurfaceLeg | DriftLeg
+LEG_TYPES: dict[str, type] = {"glide": GlideLeg, "propelled": PropelledLeg,
+                              "surface": SurfaceLeg, "drift": DriftLeg}
+
+
+@dataclass(frozen=True, kw_only=True)
+class Mission:
+    """A mission (see the module docstring for the file format)."""
+
+    name: str
+    vehicle: str
+    legs: tuple[Leg, ...]
+    description: str = ""
+    model: str = "longitudinal"
+    sample_s: float = 1.0
+    max_duration_s: float = 86400.0
+    bottom_depth_m: float | None = None
+    initial: InitialConditions = InitialConditions()
+    source: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+_TOP_KEYS = ("name", "description", "vehicle", "model", "sample_s", "max_duration_s",
+             "bottom_depth_m", "initial", "legs")
+_INITIAL_KEYS = tuple(f.name for f in dataclasses.fields(InitialConditions))
+
+
+def _leg_keys(mode: str) -> tuple[str, ...]:
+    fields = dataclasses.fields(LEG_TYPES[mode])
+    return ("mode", "name") + tuple(f.name for f in fields if f.name not in ("mode", "name"))
+
+
+def _required_keys(mode: str) -> tuple[str, ...]:
+    return tuple(f.name for f in dataclasses.fields(LEG_TYPES[mode])
+                 if f.init and f.default is dataclasses.MISSING)
+
+
+def _builtin_dir() -> Path:
+    return Path(str(resources.files("hugsim").joinpath(_MISSION_DIR)))
+
+
+def mission_names() -> list[str]:
+    """Names of the built-in missions."""
+    folder = resources.files("hugsim").joinpath(_MISSION_DIR)
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def load_mission(name_or_path: str | Path) -> Mission:
+    """A built-in mission by name, or a mission TOML file."""
+    path = Path(name_or_path)
+    if path.suffix != ".toml" and not path.exists():
+        if str(name_or_path) not in mission_names():
+            raise MissionFileError(f"unknown mission {str(name_or_path)!r}: not a file, and not "
+                                   f"a built-in (built-ins: {', '.join(mission_names())})")
+        path = _builtin_dir() / f"{name_or_path}.toml"
+    if not path.is_file():
+        raise FileNotFoundError(f"mission file not found: {path}")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise MissionFileError(f"{file_label(str(path))}: not valid TOML: {exc}") from None
+    return mission_from_dict(data, source=str(path))
+
+
+def file_label(source: str) -> str:
+    """How errors name a mission's file: a built-in by its file name, else the path given."""
+    if not source:
+        return "<mission>"
+    path = Path(source)
+    try:
+        builtin = path.parent.resolve() == _builtin_dir().resolve()
+    except OSError:
+        builtin = False
+    return path.name if builtin else source
+
+
+def leg_label(leg, index: int) -> str:
+    """``leg 2 (glide 'deep')``: the 1-based index, the mode and the name if any."""
+    return _label(index, getattr(leg, "mode", ""), getattr(leg, "name", ""))
+
+
+def _label(index: int, mode: str, name) -> str:
+    inner = " ".join(p for p in (mode, repr(name) if isinstance(name, str) and name else "")
+                     if p)
+    return f"leg {index} ({inner})" if inner else f"leg {index}"
+
+
+def mission_from_dict(data: dict, *, source: str = "") -> Mission:
+    """Build and check a :class:`Mission` from parsed TOML tables.
+
+    ``source`` is the file the tables came from: it gives the default name and the folder
+    that a relative vehicle path is relative to.
+    """
+    where = file_label(source)
+    if not isinstance(data, dict):
+        raise MissionFileError(f"{where}: a mission must be a table of keys")
+    _unknown_keys(data, _TOP_KEYS, where, "")
+    name = data.get("name")
+    if name is None:
+        if not source:
+            raise MissionFileError(f"{where}: name must be given (no file to take it from)")
+        name = Path(source).stem
+    if "vehicle" not in data:
+        raise MissionFileError(f"{where}: missing vehicle (a preset name, one of "
+                               f"{', '.join(preset_names())}, or a vehicle .toml path)")
+    vehicle = data["vehicle"]
+    if not isinstance(vehicle, str):
+        raise MissionFileError(f"{where}: vehicle = {vehicle!r} must be a string (a preset "
+                               "name or a vehicle .toml path)")
+    vehicle = _resolve_vehicle(vehicle, source, where)
+    initial = data.get("initial", {})
+    if not isinstance(initial, dict):
+        raise MissionFileError(f"{where}: initial = {initial!r} must be a table ([initial])")
+    _unknown_keys(initial, _INITIAL_KEYS, where, "initial.")
+    legs_data = data.get("legs")
+    if legs_data is None:
+        raise MissionFileError(f"{where}: no legs: a mission needs at least one [[legs]] table")
+    if not isinstance(legs_data, list) or not all(isinstance(t, dict) for t in legs_data):
+        raise MissionFileError(f"{where}: legs must be an array of tables ([[legs]])")
+    if not legs_data:
+        raise MissionFileError(f"{where}: no legs: a mission needs at least one [[legs]] table")
+    legs = tuple(_leg_from_dict(table, i, where) for i, table in enumerate(legs_data, 1))
+    top = {k: data[k] for k in ("description", "model", "sample_s", "max_duration_s",
+                                "bottom_depth_m") if k in data}
+    mission = Mission(name=name, vehicle=vehicle, legs=legs,
+                      initial=InitialConditions(**initial), source=source, **top)
+    check_mission(mission)
+    return mission
+
+
+def _unknown_keys(table: dict, allowed, where: str, prefix: str) -> None:
+    for key in table:
+        if key not in allowed:
+            raise MissionFileError(f"{where}: unknown key {prefix}{key} (allowed: "
+                                   f"{', '.join(prefix + k for k in allowed)})")
+
+
+def _resolve_vehicle(vehicle: str, source: str, where: str) -> str:
+    """A preset name as it is; a path made relative to the mission file, and checked."""
+    is_path = vehicle.endswith(".toml") or "/" in vehicle or "\\" in vehicle
+    if not is_path:
+        names = preset_names()
+        if vehicle not in names:
+            raise MissionFileError(f"{where}: vehicle = {vehicle!r} is neither a preset "
+                                   f"({', '.join(names)}) nor a vehicle .toml path")
+        return vehicle
+    path = Path(vehicle)
+    if not path.is_absolute() and source:
+        path = Path(source).parent / path
+    if not path.is_file():
+        raise MissionFileError(f"{where}: vehicle = {vehicle!r}: no such file ({path})")
+    return str(path)
+
+
+def _leg_from_dict(table: dict, index: int, where: str):
+    mode = table.get("mode")
+    if mode is None:
+        raise MissionFileError(f"{where}: leg {index}: missing mode (one of "
+                               f"{', '.join(LEG_MODES)})")
+    if mode not in LEG_MODES:
+        raise MissionFileError(f"{where}: leg {index}: mode = {mode!r} is not one of "
+                               f"{', '.join(LEG_MODES)}")
+    at = f"{where}: {_label(index, mode, table.get('name', ''))}"
+    allowed = _leg_keys(mode)
+    for key in table:
+        if key not in allowed:
+            raise MissionFileError(f"{at}: unknown key {key} (allowed for {mode} legs: "
+                                   f"{', '.join(allowed)})")
+    required = _required_keys(mode)
+    missing = [k for k in required if k not in table]
+    if missing:
+        raise MissionFileError(f"{at}: missing {', '.join(missing)} (required for {mode} "
+                               f"legs: {', '.join(required)})")
+    return LEG_TYPES[mode](**{k: v for k, v in table.items() if k != "mode"})
+
+
+def _is_number(value) -> bool:
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and math.isfinite(value))
+
+
+def _show(value) -> str:
+    """A value as the file spells it: ``true``/``false`` for booleans, else its repr."""
+    return str(value).lower() if isinstance(value, bool) else repr(value)
+
+
+def _number(at: str, key: str, value, *, low: float | None = None, strict: bool = False,
+            below: float | None = None, optional: bool = False, unit: str = ""):
+    """Check a number: finite, > low (strict) or >= low, and < below (the sea floor)."""
+    if value is None and optional:
+        return
+    if not _is_number(value):
+        raise MissionFileError(f"{at}: {key} = {_show(value)} must be a finite number{unit}")
+    if low is not None and (value <= low if strict else value < low):
+        raise MissionFileError(f"{at}: {key} = {value!r} must be {'>' if strict else '>='} "
+                               f"{low:g}{unit}")
+    if below is not None and not value < below:
+        raise MissionFileError(f"{at}: {key} = {value!r} must be shallower than the sea floor "
+                               f"(the mission's bottom_depth_m = {below!r})")
+
+
+def check_mission(mission: Mission) -> None:
+    """Raise :class:`MissionFileError` naming the leg and field for an unusable value."""
+    m = mission
+    where = file_label(m.source)
+    if not isinstance(m.name, str) or not _NAME.fullmatch(m.name):
+        raise MissionFileError(f"{where}: name = {m.name!r} must be a non-empty name of "
+                               "letters, digits, '.', '_' and '-' (it names the output "
+                               "directory)")
+    if not isinstance(m.description, str):
+        raise MissionFileError(f"{where}: description = {m.description!r} must be a string")
+    if not isinstance(m.vehicle, str) or not m.vehicle:
+        raise MissionFileError(f"{where}: vehicle = {m.vehicle!r} must be a preset name or a "
+                               "vehicle .toml path")
+    if m.model not in MODEL_KINDS:
+        raise MissionFileError(f"{where}: model = {m.model!r} is not one of "
+                               f"{', '.join(MODEL_KINDS)}")
+    _number(where, "sample_s", m.sample_s, low=0, strict=True, unit=" [s]")
+    _number(where, "max_duration_s", m.max_duration_s, low=0, strict=True, unit=" [s]")
+    if m.sample_s > m.max_duration_s:
+        raise MissionFileError(f"{where}: sample_s = {m.sample_s!r} is longer than "
+                               f"max_duration_s = {m.max_duration_s!r}")
+    _number(where, "bottom_depth_m", m.bottom_depth_m, low=0, strict=True, optional=True,
+            unit=" [m]")
+    floor = m.bottom_depth_m
+    init = m.initial
+    if not isinstance(init, InitialConditions):
+        raise MissionFileError(f"{where}: initial must be an InitialConditions")
+    _number(where, "initial.depth_m", init.depth_m, low=0, below=floor, unit=" [m]")
+    _number(where, "initial.speed_ms", init.speed_ms, low=0, unit=" [m/s]")
+    _number(where, "initial.heading_deg", init.heading_deg, unit=" [deg]")
+    if m.model == "longitudinal" and init.heading_deg != 0:
+        raise MissionFileError(f"{where}: initial.heading_deg = {init.heading_deg!r} but the "
+                               "longitudinal model has no heading; use model = '6dof'")
+    if not isinstance(m.legs, tuple | list) or not m.legs:
+        raise MissionFileError(f"{where}: no legs: a mission needs at least one leg")
+    for index, leg in enumerate(m.legs, 1):
+        _check_leg(m, leg, index, where)
+
+
+def _check_leg(m: Mission, leg, index: int, where: str) -> None:
+    if not isinstance(leg, tuple(LEG_TYPES.values())):
+        raise MissionFileError(f"{where}: leg {index} = {leg!r} is not a leg (one of "
+                               f"{', '.join(t.__name__ for t in LEG_TYPES.values())})")
+    at = f"{where}: {leg_label(leg, index)}"
+    if not isinstance(leg.name, str):
+        raise MissionFileError(f"{at}: name = {leg.name!r} must be a string")
+    floor = m.bottom_depth_m
+
+    def positive(key, unit, optional=True):
+        _number(at, key, getattr(leg, key), low=0, strict=True, optional=optional, unit=unit)
+
+    def altitude():
+        positive("min_altitude_m", " [m]")
+        if leg.min_altitude_m is not None and floor is None:
+            raise MissionFileError(
+                f"{at}: min_altitude_m = {leg.min_altitude_m!r} needs the mission's "
+                "bottom_depth_m (the sea-floor depth the altitude is measured from)")
+
+    if isinstance(leg, GlideLeg):
+        if isinstance(leg.yoyos, bool) or not isinstance(leg.yoyos, int) or leg.yoyos < 1:
+            raise MissionFileError(f"{at}: yoyos = {_show(leg.yoyos)} must be a whole number >= 1")
+        _number(at, "top_depth_m", leg.top_depth_m, low=0, unit=" [m]")
+        _number(at, "bottom_depth_m", leg.bottom_depth_m, low=0, unit=" [m]")
+        if not leg.top_depth_m < leg.bottom_depth_m:
+            raise MissionFileError(
+                f"{at}: depth limits in the wrong order: top_depth_m = {leg.top_depth_m!r} "
+                f"must be shallower than bottom_depth_m = {leg.bottom_depth_m!r}")
+        _number(at, "glide_angle_deg", leg.glide_angle_deg, unit=" [deg]")
+        if not 0 < leg.glide_angle_deg < 90:
+            raise MissionFileError(
+                f"{at}: glide_angle_deg = {leg.glide_angle_deg!r} must be in (0, 90) [deg] "
+                "(a magnitude: the leg dives at -angle and climbs at +angle)")
+        positive("speed_ms", " [m/s]", optional=False)
+        altitude()
+        positive("duration_s", " [s]")
+        if floor is not None:
+            if not leg.top_depth_m < floor:
+                raise MissionFileError(f"{at}: top_depth_m = {leg.top_depth_m!r} must be "
+                                       f"shallower than the sea floor (bottom_depth_m = "
+                                       f"{floor!r} of the mission)")
+            if leg.bottom_depth_m >= floor and leg.min_altitude_m is None:
+                raise MissionFileError(
+                    f"{at}: bottom_depth_m = {leg.bottom_depth_m!r} is at or below the sea "
+                    f"floor (the mission's bottom_depth_m = {floor!r}): make it shallower "
+                    "or set min_altitude_m")
+    elif isinstance(leg, PropelledLeg):
+        _number(at, "depth_m", leg.depth_m, low=0, below=floor, unit=" [m]")
+        positive("speed_ms", " [m/s]", optional=False)
+        _number(at, "heading_deg", leg.heading_deg, optional=True, unit=" [deg]")
+        if leg.heading_deg is not None and m.model == "longitudinal":
+            raise MissionFileError(f"{at}: heading_deg = {leg.heading_deg!r} but the "
+                                   "longitudinal model has no heading; use model = '6dof' "
+                                   "or remove it")
+        positive("distance_m", " [m]")
+        positive("duration_s", " [s]")
+        altitude()
+        if leg.distance_m is None and leg.duration_s is None and leg.min_altitude_m is None:
+            raise MissionFileError(f"{at}: no end condition: give distance_m, duration_s or "
+                                   "min_altitude_m (at least one)")
+    elif isinstance(leg, SurfaceLeg):
+        _number(at, "duration_s", leg.duration_s, low=0, unit=" [s]")
+        positive("surface_depth_m", " [m]", optional=False)
+    else:
+        positive("duration_s", " [s]")
+        _number(at, "depth_m", leg.depth_m, low=0, below=floor, optional=True, unit=" [m]")
+        if leg.duration_s is None and leg.depth_m is None:
+            raise MissionFileError(f"{at}: no end condition: give duration_s or depth_m "
+                                   "(at least one)")
