@@ -3,8 +3,9 @@
 A glide leg gets a steady dive (at ``-glide_angle_deg``) and a steady climb (at
 ``+glide_angle_deg``), both at ``speed_ms``; a propelled leg a steady level flight at
 ``speed_ms`` with the elevator trimming pitch; a surface leg the commands for rising
-(largest buoyancy, moving mass fully aft, thruster off); a drift leg neutral commands
-(all zero). A target the vehicle cannot trim to raises :class:`MissionFileError` naming
+(largest buoyancy, moving mass fully aft, thruster off); a drift leg thruster and fins
+off (the run holds the bladder and the moving mass where the previous leg left them).
+A target the vehicle cannot trim to raises :class:`MissionFileError` naming
 the leg and the fields, with the trim's own explanation.
 """
 
@@ -108,7 +109,7 @@ def _plan_leg(model: GliderModel, leg: Leg, index: int, where: str) -> LegPlan:
         commands["buoyancy_change"] = float(limits["buoyancy_change"][1])
         commands["mass_shift"] = float(limits["mass_shift"][0])  # positive = forward
         return LegPlan(index, leg, commands=commands)
-    return LegPlan(index, leg, commands=commands)  # a drift leg: neutral commands
+    return LegPlan(index, leg, commands=commands)  # a drift leg: thruster and fins off
 
 
 def _trim(at: str, what: str, trim, *args, **kwargs) -> OperatingPoint:

@@ -24,7 +24,7 @@ from ..control.autopilot import DepthAutopilot, HeadingAutopilot, SpeedAutopilot
 from ..control.sampled import HoldStepper
 from ..core import layout as L
 from ..energy import CONSUMERS, energy_budget
-from ..model import GliderModel
+from ..model import ACTUATOR_STATE_NAMES, GliderModel
 from ..results import SimResult
 from .plan import LegPlan, MissionPlan, plan_mission
 from .spec import GlideLeg, Mission, PropelledLeg, SurfaceLeg
@@ -242,16 +242,25 @@ class _Surface(_Leg):
 
 
 class _Drift(_Leg):
+    """Unpowered: thruster off, fins neutral, the bladder and the moving mass held where
+    the previous leg left them (no pump energy), so the vehicle goes where its buoyancy
+    takes it."""
+
     def start(self, t, x):
         super().start(t, x)
         self.z0 = x[self.s.iz]
+        n = self.model.n_body_states
+        held = dict(zip(ACTUATOR_STATE_NAMES, x[n:], strict=True))
+        self.commands = dict(self.plan.commands)
+        for name in ("buoyancy_change", "mass_shift"):
+            self.commands[name] = float(held[f"{name}_actual"])
 
     def step(self, t, x, dt):
         leg, z = self.leg, x[self.s.iz]
         done = leg.duration_s is not None and t - self.t0 >= leg.duration_s
         if leg.depth_m is not None:
             done = done or (z - leg.depth_m) * (self.z0 - leg.depth_m) <= 0
-        return self.plan.commands, "drift", done
+        return self.commands, "drift", done
 
 
 def _commands(op) -> dict[str, float]:
@@ -336,7 +345,7 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
         leg.t_end = t
         if status != "completed":
             break
-    if status == "completed":  # the final state, under the last commands
+    if status != "diverged":  # the final state, under the last commands
         ts.append(t)
         xs.append(x)
         us.append(us[-1] if us else np.zeros(model.n_inputs))
