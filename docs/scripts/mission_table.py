@@ -1,0 +1,33 @@
+"""Print the hug-survey table of docs/missions.md from a fresh run.
+
+    python docs/scripts/mission_table.py
+"""
+
+from hugsim.mission import run_mission
+
+
+def check(leg: dict) -> str:
+    if leg["mode"] == "glide":
+        reached = ", ".join(f"{t['reached_m']:.2f}" for t in leg["turns"])
+        limits = sorted({t["limit_m"] for t in leg["turns"]}, reverse=True)
+        return f"turns at {reached} m (limits {' / '.join(f'{x:g}' for x in limits)} m)"
+    if leg["mode"] == "propelled":
+        return (f"settled after {leg['settled_after_s']:.0f} s; then depth within "
+                f"{leg['max_depth_error_after_settling_m']:.2f} m (RMS "
+                f"{leg['rms_depth_error_after_settling_m']:.2f} m), speed within "
+                f"{100 * leg['max_speed_error_after_settling']:.2f} %")
+    if leg["mode"] == "surface":
+        return f"surfaced at {leg['surfaced_at_s']:.0f} s"
+    return ""
+
+
+flown = run_mission("hug-survey")
+print(f"status: {flown.result.status}; {flown.result.t[-1]:.0f} s")
+print("| leg | mode | time [s] | check | energy [J] |")
+print("|---|---|---|---|---|")
+for leg in flown.legs:
+    print(f"| {leg['label']} | {leg['mode']} | {leg['start_s']:.0f}-{leg['end_s']:.0f} | "
+          f"{check(leg)} | {leg['total_energy_J']:.0f} |")
+energy = flown.summary()["energy"]
+print(f"total {energy['total_J']:.0f} J ({energy['total_Wh']:.2f} Wh), cost of transport "
+      f"{energy['cost_of_transport_J_per_m']:.2f} J/m")
