@@ -3,7 +3,8 @@ held (zero-order hold) while the compiled integrator advances the model, as on a
 computer. The controllers' state lives in the controller objects, not in the ODE.
 
 Each sample calls the compiled Dormand-Prince integrator once over one hold interval, with
-the held commands as constant schedules: no per-step Python, and little per sample.
+the held commands as constant schedules (:class:`HoldStepper`): no per-step Python, and
+little per sample.
 """
 
 from __future__ import annotations
@@ -21,6 +22,51 @@ from ..inputs import Inputs
 from ..simulate import DivergenceGuard
 
 
+class HoldStepper:
+    """Advance a model over one hold interval with constant commands, in one call of the
+    compiled Dormand-Prince integrator (the building block of every sampled loop)."""
+
+    def __init__(self, model, *, rtol: float = 1e-6, atol: float = 1e-9,
+                 guard: DivergenceGuard | None = None):
+        self.model = model
+        self.guard = guard or DivergenceGuard()
+        self.rtol, self.atol = rtol, atol
+        self._kind = KIND_6DOF if model.kind == "6dof" else KIND_LONGITUDINAL
+        limits = model.input_limits()
+        self._lo = np.array([limits[k][0] for k in model.input_names]) - 1e-12
+        self._hi = np.array([limits[k][1] for k in model.input_names]) + 1e-12
+        # one knot per input channel: the held command
+        self._times = np.zeros(N_INPUTS)
+        self._offsets = np.arange(N_INPUTS + 1, dtype=np.int64)
+        self._modes = np.zeros(N_INPUTS, dtype=np.int64)
+        self._out = np.empty((2, model.n_states))
+
+    def command_vector(self, commands: Mapping[str, float]) -> np.ndarray:
+        """The input vector of named commands (others zero), checked against the limits
+        unless the model has actuator dynamics (then its actuators saturate)."""
+        u = np.zeros(N_INPUTS)
+        for name, value in commands.items():
+            u[self.model.input_names.index(name)] = value
+        if not self.model.actuators and (np.any(u < self._lo) or np.any(u > self._hi)):
+            Inputs(dict(commands)).check_limits(self.model)  # raises, naming the input
+        return u
+
+    def advance(self, t: float, x: np.ndarray, u: np.ndarray, hold_s: float):
+        """(state at t + hold_s, None), or (None, the divergence message)."""
+        span = np.array([0.0, hold_s])
+        A, B, C, E, P = _TABLEAU
+        (status, why, _, n_out, t_final, y_final, t_event, _, _, _,
+         y_bad) = I.integrate_dp54(self._kind, x, span, span, self._times, u, self._offsets,
+                                   self._modes, self.model.params, self.rtol, self.atol,
+                                   1e300, self.guard.max_speed_ms, self.guard.max_rate_rads,
+                                   math.nan, False, A, B, C, E, P, self._out)
+        if status != I.RUN_COMPLETED:
+            _, message = run_outcome(status, why, n_out, t + t_final, t + t_event, y_bad,
+                                     self.model.state_names, self.guard, {})
+            return None, message
+        return np.array(y_final, dtype=float), None
+
+
 def simulate_sampled(model, law: Callable[[float, np.ndarray, float], Mapping[str, float]],
                      duration_s: float, x0=None, *, sample_s: float = 0.2,
                      base: Mapping[str, float] | None = None, rtol: float = 1e-6,
@@ -29,7 +75,8 @@ def simulate_sampled(model, law: Callable[[float, np.ndarray, float], Mapping[st
 
     ``law(t, x, dt) -> {input name: command}`` is called at t = 0, sample_s, 2 sample_s, ...
     with the state at that instant; its commands (merged over ``base``, other inputs zero)
-    are held for one sample and must lie within the actuator limits (clip them in the law).
+    are held for one sample and must lie within the actuator limits (clip them in the law)
+    unless the model has actuator dynamics (then commands beyond the limits saturate).
 
     Returns
     -------
@@ -40,42 +87,21 @@ def simulate_sampled(model, law: Callable[[float, np.ndarray, float], Mapping[st
     """
     if not (sample_s > 0 and duration_s > 0):
         raise ValueError(f"sample_s = {sample_s} and duration_s = {duration_s} must be > 0")
-    guard = guard or DivergenceGuard()
+    stepper = HoldStepper(model, rtol=rtol, atol=atol, guard=guard)
     n = int(round(duration_s / sample_s))
-    x = np.zeros(model.n_states) if x0 is None else np.array(x0, dtype=float)
-    kind = KIND_6DOF if model.kind == "6dof" else KIND_LONGITUDINAL
-    limits = model.input_limits()
-    lo = np.array([limits[k][0] for k in model.input_names]) - 1e-12
-    hi = np.array([limits[k][1] for k in model.input_names]) + 1e-12
-    # one knot per input channel: the held command
-    times = np.zeros(N_INPUTS)
-    offsets = np.arange(N_INPUTS + 1, dtype=np.int64)
-    modes = np.zeros(N_INPUTS, dtype=np.int64)
-    span = np.array([0.0, sample_s])
-    out = np.empty((2, model.n_states))
-    A, B, C, E, P = _TABLEAU
+    x = model.initial_state() if x0 is None else np.array(x0, dtype=float)
     commands = dict(base or {})
     ts, xs, us = [0.0], [x.copy()], []
     u = np.zeros(N_INPUTS)
     for k in range(n):
         t = k * sample_s
         commands.update(law(t, x, sample_s))
-        u = np.zeros(N_INPUTS)
-        for name, value in commands.items():
-            u[model.input_names.index(name)] = value
-        if not model.actuators and (np.any(u < lo) or np.any(u > hi)):
-            Inputs(commands).check_limits(model)  # raises, naming the input and its limit
-        (status, why, _, n_out, t_final, y_final, t_event, _, _, _,
-         y_bad) = I.integrate_dp54(kind, x, span, span, times, u, offsets, modes,
-                                   model.params, rtol, atol, 1e300, guard.max_speed_ms,
-                                   guard.max_rate_rads, math.nan, False, A, B, C, E, P, out)
-        us.append(u.copy())
-        if status != I.RUN_COMPLETED:
-            _, message = run_outcome(status, why, n_out, t + t_final, t + t_event, y_bad,
-                                     model.state_names, guard, {})
+        u = stepper.command_vector(commands)
+        us.append(u)
+        x, message = stepper.advance(t, x, u, sample_s)
+        if x is None:
             return np.array(ts), np.array(xs), np.array(us[:len(ts)]), message
-        x = np.array(y_final, dtype=float)
         ts.append(t + sample_s)
-        xs.append(x.copy())
+        xs.append(x)
     us.append(u.copy())
     return np.array(ts), np.array(xs), np.array(us), "completed"

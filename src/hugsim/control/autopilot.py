@@ -1,0 +1,367 @@
+"""Autopilots for pitch, depth, speed and heading, built on :class:`~hugsim.control.PID`.
+
+Each autopilot is a small dataclass that holds its PID(s) and the model's state indices;
+``command(reference, x, dt)`` returns ``{input name: command}`` clipped to the actuator
+limits of ``model.input_limits()``, and ``reset()`` clears the controllers' state. All their
+state is in the PID objects (readable, resettable); nothing is hidden in the ODE. They are
+meant to run inside the law of :func:`hugsim.control.simulate_sampled`::
+
+    depth = DepthAutopilot.for_operating_point(op)
+    speed = SpeedAutopilot.for_operating_point(op)
+    law = lambda t, x, dt: {**depth.command(20.0, x, dt), **speed.command(0.7, x, dt)}
+
+Gains are magnitudes (>= 0): each autopilot applies the sign of its plant itself. A
+forward moving-mass shift, a positive elevator and a positive rudder all give a negative
+moment (nose down; nose to port), so the pitch and heading loops, and the depth loop (going
+deeper needs the nose down, or less buoyancy), run with negative signed gains inside.
+
+Units are SI and radians throughout; only ``max_pitch_deg`` is in degrees, and named so.
+The default gains were tuned on ``hug-consistent`` (docs/control.md, "Autopilots").
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+from .pid import PID
+
+if TYPE_CHECKING:
+    from ..model import GliderModel
+
+PITCH_ACTUATORS = ("mass_shift", "elevator")
+DEPTH_ACTUATORS = ("elevator", "mass_shift", "buoyancy_change")
+
+#: Speed [m/s] at which the fin (elevator, rudder) and depth gains were tuned; the
+#: ``for_operating_point`` constructors scale them to the operating point's speed.
+TUNING_SPEED_MS = 0.7
+
+# (kp, ki, kd, derivative_tau_s) as magnitudes, tuned on hug-consistent for sample times of
+# 0.2 to 1 s (docs/control.md, "Autopilots")
+_PITCH_GAINS = {
+    # m per rad; the moving mass acts through gravity, so one set serves at rest, in a
+    # glide and in powered flight
+    "mass_shift": (0.3, 0.05, 1.5, 0.2),
+    # rad per rad at TUNING_SPEED_MS; the fin moment scales with V^2
+    "elevator": (0.3, 0.05, 1.0, 0.2),
+}
+# outer depth loop: rad of pitch per m at TUNING_SPEED_MS (cascade), N per m (buoyancy)
+_DEPTH_GAINS = {
+    "elevator": (0.2, 0.001, 0.5, 1.0),
+    "mass_shift": (0.2, 0.001, 0.5, 1.0),
+    "buoyancy_change": (2.0, 0.02, 20.0, 1.0),
+}
+_SPEED_GAINS = (2.0, 0.4, 0.0, 0.0)  # thrust fraction per m/s
+# rad of rudder per rad at TUNING_SPEED_MS; no integral by default: the heading integrates
+# the yaw rate, so a step settles without one (set ki against a steady yaw moment)
+_HEADING_GAINS = (0.5, 0.0, 2.0, 0.2)
+
+
+def wrap_angle(angle: float) -> float:
+    """``angle`` wrapped to (-pi, pi] [rad]."""
+    a = math.remainder(angle, 2.0 * math.pi)
+    return math.pi if a <= -math.pi else a
+
+
+def _check_gains(owner: str, **values: float) -> None:
+    for name, value in values.items():
+        if not (math.isfinite(value) and value >= 0):
+            raise ValueError(f"{owner}: {name} = {value} must be a finite number >= 0 (gains "
+                             "are magnitudes: the autopilot applies the plant's sign itself)")
+
+
+def _state_index(model, name: str, owner: str) -> int:
+    if name not in model.state_names:
+        raise ValueError(f"{owner} needs the state {name!r}, which the {model.kind} model "
+                         f"does not have (states: {', '.join(model.state_names)})")
+    return model.state_names.index(name)
+
+
+def _limits(model, name: str) -> tuple[float, float]:
+    lo, hi = model.input_limits()[name]
+    return float(lo), float(hi)
+
+
+def _signed_pid(sign: float, kp, ki, kd, tau, bias, lo, hi) -> PID:
+    return PID(kp=sign * kp, ki=sign * ki, kd=sign * kd, output_min=lo, output_max=hi,
+               derivative_tau_s=tau, bias=bias)
+
+
+def _clip(value: float, limits: tuple[float, float]) -> float:
+    return min(max(float(value), limits[0]), limits[1])
+
+
+def _speed_of(op) -> float:
+    speed = op.outputs()["speed"]
+    if not speed > 0:
+        raise ValueError(f"the operating point's speed = {speed} m/s must be > 0: the gains "
+                         "are scaled to it (the fins need flow, and the depth rate per unit "
+                         "of pitch is the speed)")
+    return speed
+
+
+def _fill(values, defaults):
+    return tuple(d if v is None else v for v, d in zip(values, defaults, strict=True))
+
+
+@dataclass
+class PitchAutopilot:
+    """PID on the pitch angle theta [rad] -> ``mass_shift`` [m] or ``elevator`` [rad].
+
+    ``bias`` is the actuator's trim value (feedforward). Gains left ``None`` take the tuned
+    defaults of the actuator (the elevator's for :data:`TUNING_SPEED_MS`; use
+    :meth:`for_operating_point` at other speeds).
+    """
+
+    model: GliderModel = field(repr=False, compare=False)
+    actuator: str = "mass_shift"
+    kp: float | None = None
+    ki: float | None = None
+    kd: float | None = None
+    derivative_tau_s: float | None = None
+    bias: float = 0.0
+    pid: PID = field(init=False)
+    theta_index: int = field(init=False)
+    limits: tuple[float, float] = field(init=False)
+
+    def __post_init__(self):
+        if self.actuator not in PITCH_ACTUATORS:
+            raise ValueError(f"PitchAutopilot: actuator = {self.actuator!r} is not one of "
+                             f"{', '.join(PITCH_ACTUATORS)}")
+        self.kp, self.ki, self.kd, self.derivative_tau_s = _fill(
+            (self.kp, self.ki, self.kd, self.derivative_tau_s), _PITCH_GAINS[self.actuator])
+        _check_gains("PitchAutopilot", kp=self.kp, ki=self.ki, kd=self.kd,
+                     derivative_tau_s=self.derivative_tau_s)
+        self.theta_index = _state_index(self.model, "theta", "PitchAutopilot")
+        self.limits = _limits(self.model, self.actuator)
+        if not self.limits[0] <= self.bias <= self.limits[1]:
+            raise ValueError(f"PitchAutopilot: bias = {self.bias} is outside the "
+                             f"{self.actuator} limits {self.limits}")
+        # both actuators pitch the nose down when positive: negative signed gains
+        self.pid = _signed_pid(-1.0, self.kp, self.ki, self.kd, self.derivative_tau_s,
+                               self.bias, *self.limits)
+
+    @classmethod
+    def for_operating_point(cls, op, actuator: str = "elevator", **gains) -> PitchAutopilot:
+        """Tuned gains for a level-flight operating point, the trim value of the actuator as
+        bias; elevator gains scaled by (TUNING_SPEED_MS / speed)^2. ``gains`` override."""
+        if actuator not in PITCH_ACTUATORS:
+            raise ValueError(f"PitchAutopilot: actuator = {actuator!r} is not one of "
+                             f"{', '.join(PITCH_ACTUATORS)}")
+        kp, ki, kd, tau = _PITCH_GAINS[actuator]
+        if actuator == "elevator":
+            s = (TUNING_SPEED_MS / _speed_of(op)) ** 2
+            kp, ki, kd = kp * s, ki * s, kd * s
+        args = dict(kp=kp, ki=ki, kd=kd, derivative_tau_s=tau) | gains
+        return cls(op.model, actuator, bias=op.input(actuator), **args)
+
+    def reset(self) -> None:
+        self.pid.reset()
+
+    def command(self, reference: float, x, dt: float) -> dict[str, float]:
+        """The actuator command for pitch ``reference`` [rad] at state ``x``."""
+        return {self.actuator: _clip(self.pid.update(reference, x[self.theta_index], dt),
+                                     self.limits)}
+
+
+@dataclass
+class DepthAutopilot:
+    """Depth z [m, positive down] by a cascade or by buoyancy.
+
+    ``actuator = "elevator"`` (propelled flight) or ``"mass_shift"``: an outer PID on z gives
+    a pitch reference [rad], ``bias`` (the trim pitch) plus the PID's, clipped to
+    +-``max_pitch_deg``, which the inner :class:`PitchAutopilot` ``pitch`` follows.
+    ``actuator = "buoyancy_change"``: one PID on z -> buoyancy change [N], ``bias`` the trim
+    buoyancy change; slow, for hovering (``pitch`` and ``max_pitch_deg`` unused).
+    Outer gains left ``None`` take the tuned defaults (the cascade's for
+    :data:`TUNING_SPEED_MS`; an inner loop left ``None`` is ``PitchAutopilot(model,
+    actuator)``); :meth:`for_operating_point` scales both to the trim speed.
+    """
+
+    model: GliderModel = field(repr=False, compare=False)
+    actuator: str = "elevator"
+    kp: float | None = None
+    ki: float | None = None
+    kd: float | None = None
+    derivative_tau_s: float | None = None
+    bias: float = 0.0
+    max_pitch_deg: float = 20.0
+    pitch: PitchAutopilot | None = None
+    pid: PID = field(init=False)
+    z_index: int = field(init=False)
+    limits: tuple[float, float] = field(init=False)
+
+    def __post_init__(self):
+        if self.actuator not in DEPTH_ACTUATORS:
+            raise ValueError(f"DepthAutopilot: actuator = {self.actuator!r} is not one of "
+                             f"{', '.join(DEPTH_ACTUATORS)}")
+        self.kp, self.ki, self.kd, self.derivative_tau_s = _fill(
+            (self.kp, self.ki, self.kd, self.derivative_tau_s), _DEPTH_GAINS[self.actuator])
+        _check_gains("DepthAutopilot", kp=self.kp, ki=self.ki, kd=self.kd,
+                     derivative_tau_s=self.derivative_tau_s)
+        self.z_index = _state_index(self.model, "z", "DepthAutopilot")
+        if self.actuator == "buoyancy_change":
+            if self.pitch is not None:
+                raise ValueError("DepthAutopilot: pitch must be None for actuator = "
+                                 "'buoyancy_change' (no inner pitch loop)")
+            self.limits = _limits(self.model, self.actuator)
+        else:
+            if not 0 < self.max_pitch_deg < 90:
+                raise ValueError(f"DepthAutopilot: max_pitch_deg = {self.max_pitch_deg} must "
+                                 "be in (0, 90)")
+            m = math.radians(self.max_pitch_deg)
+            self.limits = (-m, m)
+            if self.pitch is None:
+                self.pitch = PitchAutopilot(self.model, self.actuator)
+            elif self.pitch.actuator != self.actuator:
+                raise ValueError(f"DepthAutopilot: pitch.actuator = {self.pitch.actuator!r} "
+                                 f"differs from actuator = {self.actuator!r}")
+        if not self.limits[0] <= self.bias <= self.limits[1]:
+            raise ValueError(f"DepthAutopilot: bias = {self.bias} is outside the limits "
+                             f"{self.limits} of the outer loop's output")
+        # deeper (z_ref > z) needs the nose down, or less buoyancy: negative signed gains
+        self.pid = _signed_pid(-1.0, self.kp, self.ki, self.kd, self.derivative_tau_s,
+                               self.bias, *self.limits)
+
+    @classmethod
+    def for_operating_point(cls, op, actuator: str = "elevator", *,
+                            max_pitch_deg: float = 20.0, **gains) -> DepthAutopilot:
+        """Tuned gains for a level-flight operating point: the trim pitch as the bias of the
+        pitch reference, the actuator's trim value as the bias of the inner loop (or of the
+        buoyancy loop). The cascade's outer gains scale with TUNING_SPEED_MS / speed (the
+        depth rate per pitch angle is the speed), the elevator's with its square.
+        ``gains`` override the outer loop's."""
+        if actuator not in DEPTH_ACTUATORS:
+            raise ValueError(f"DepthAutopilot: actuator = {actuator!r} is not one of "
+                             f"{', '.join(DEPTH_ACTUATORS)}")
+        kp, ki, kd, tau = _DEPTH_GAINS[actuator]
+        if actuator == "buoyancy_change":
+            args = dict(kp=kp, ki=ki, kd=kd, derivative_tau_s=tau) | gains
+            return cls(op.model, actuator, bias=op.input(actuator), **args)
+        s = TUNING_SPEED_MS / _speed_of(op)
+        args = dict(kp=kp * s, ki=ki * s, kd=kd * s, derivative_tau_s=tau) | gains
+        return cls(op.model, actuator, bias=op.state("theta"), max_pitch_deg=max_pitch_deg,
+                   pitch=PitchAutopilot.for_operating_point(op, actuator), **args)
+
+    def reset(self) -> None:
+        self.pid.reset()
+        if self.pitch is not None:
+            self.pitch.reset()
+
+    def pitch_reference(self, reference: float, x, dt: float) -> float:
+        """One sample of the outer loop alone: the clipped pitch reference [rad]."""
+        return _clip(self.pid.update(reference, x[self.z_index], dt), self.limits)
+
+    def command(self, reference: float, x, dt: float) -> dict[str, float]:
+        """The actuator command for depth ``reference`` [m, positive down] at state ``x``."""
+        out = self.pitch_reference(reference, x, dt)
+        if self.pitch is None:
+            return {self.actuator: out}
+        return self.pitch.command(out, x, dt)
+
+
+@dataclass
+class SpeedAutopilot:
+    """PID on the surge speed u [m/s] (the body x velocity, not the total speed) ->
+    ``thrust`` fraction (0..1); ``bias`` the trim thrust. Gains left ``None`` take the tuned
+    defaults."""
+
+    model: GliderModel = field(repr=False, compare=False)
+    kp: float | None = None
+    ki: float | None = None
+    kd: float | None = None
+    derivative_tau_s: float | None = None
+    bias: float = 0.0
+    pid: PID = field(init=False)
+    u_index: int = field(init=False)
+    limits: tuple[float, float] = field(init=False)
+
+    def __post_init__(self):
+        self.kp, self.ki, self.kd, self.derivative_tau_s = _fill(
+            (self.kp, self.ki, self.kd, self.derivative_tau_s), _SPEED_GAINS)
+        _check_gains("SpeedAutopilot", kp=self.kp, ki=self.ki, kd=self.kd,
+                     derivative_tau_s=self.derivative_tau_s)
+        max_thrust = self.model.vehicle.thruster.max_thrust_N
+        if not max_thrust > 0:
+            raise ValueError(f"SpeedAutopilot: vehicle {self.model.vehicle.name!r} has no "
+                             f"thruster (thruster.max_thrust_N = {max_thrust})")
+        self.u_index = _state_index(self.model, "u", "SpeedAutopilot")
+        self.limits = _limits(self.model, "thrust")
+        if not self.limits[0] <= self.bias <= self.limits[1]:
+            raise ValueError(f"SpeedAutopilot: bias = {self.bias} is outside the thrust "
+                             f"limits {self.limits}")
+        self.pid = _signed_pid(1.0, self.kp, self.ki, self.kd, self.derivative_tau_s,
+                               self.bias, *self.limits)
+
+    @classmethod
+    def for_operating_point(cls, op, **gains) -> SpeedAutopilot:
+        """Tuned gains, the trim thrust as bias. ``gains`` override."""
+        kp, ki, kd, tau = _SPEED_GAINS
+        args = dict(kp=kp, ki=ki, kd=kd, derivative_tau_s=tau) | gains
+        return cls(op.model, bias=op.input("thrust"), **args)
+
+    def reset(self) -> None:
+        self.pid.reset()
+
+    def command(self, reference: float, x, dt: float) -> dict[str, float]:
+        """The thrust command for surge speed ``reference`` [m/s] at state ``x``."""
+        return {"thrust": _clip(self.pid.update(reference, x[self.u_index], dt), self.limits)}
+
+
+@dataclass
+class HeadingAutopilot:
+    """PID on the heading error wrapped to (-pi, pi] -> ``rudder`` [rad]; 6-DOF model only.
+
+    The error is always the short way round (from +170 deg to -170 deg is +20 deg), and the
+    derivative acts on the heading unwrapped between samples, so a heading passing +-180 deg
+    gives no derivative kick. ``bias`` is the trim rudder. Gains left ``None`` take the
+    tuned defaults (at :data:`TUNING_SPEED_MS`).
+    """
+
+    model: GliderModel = field(repr=False, compare=False)
+    kp: float | None = None
+    ki: float | None = None
+    kd: float | None = None
+    derivative_tau_s: float | None = None
+    bias: float = 0.0
+    pid: PID = field(init=False)
+    psi_index: int = field(init=False)
+    limits: tuple[float, float] = field(init=False)
+
+    def __post_init__(self):
+        if self.model.kind != "6dof":
+            raise ValueError(f"HeadingAutopilot needs the 6-DOF model (model = '6dof'); the "
+                             f"{self.model.kind!r} model has no heading psi and no rudder")
+        self.kp, self.ki, self.kd, self.derivative_tau_s = _fill(
+            (self.kp, self.ki, self.kd, self.derivative_tau_s), _HEADING_GAINS)
+        _check_gains("HeadingAutopilot", kp=self.kp, ki=self.ki, kd=self.kd,
+                     derivative_tau_s=self.derivative_tau_s)
+        self.psi_index = _state_index(self.model, "psi", "HeadingAutopilot")
+        self.limits = _limits(self.model, "rudder")
+        if not self.limits[0] <= self.bias <= self.limits[1]:
+            raise ValueError(f"HeadingAutopilot: bias = {self.bias} is outside the rudder "
+                             f"limits {self.limits}")
+        # a positive rudder turns the nose to port (psi decreasing): negative signed gains
+        self.pid = _signed_pid(-1.0, self.kp, self.ki, self.kd, self.derivative_tau_s,
+                               self.bias, *self.limits)
+
+    @classmethod
+    def for_operating_point(cls, op, **gains) -> HeadingAutopilot:
+        """Tuned gains scaled by (TUNING_SPEED_MS / speed)^2, the trim rudder as bias.
+        ``gains`` override."""
+        s = (TUNING_SPEED_MS / _speed_of(op)) ** 2
+        kp, ki, kd, tau = _HEADING_GAINS
+        args = dict(kp=kp * s, ki=ki * s, kd=kd * s, derivative_tau_s=tau) | gains
+        return cls(op.model, bias=op.input("rudder"), **args)
+
+    def reset(self) -> None:
+        self.pid.reset()
+
+    def command(self, reference: float, x, dt: float) -> dict[str, float]:
+        """The rudder command for heading ``reference`` [rad] at state ``x``."""
+        psi = float(x[self.psi_index])
+        last = self.pid.last_measurement
+        measured = psi if last is None else last + wrap_angle(psi - last)  # continuous
+        setpoint = measured + wrap_angle(reference - psi)  # error the short way round
+        return {"rudder": _clip(self.pid.update(setpoint, measured, dt), self.limits)}
