@@ -10,6 +10,8 @@
     hugsim linearize SCENARIO_OR_VEHICLE --at ...   linear model, modes and stability
     hugsim sweep CONFIG [-o OUT.nc]      an ensemble of runs (grid or Monte Carlo)
     hugsim calibrate CONFIG [-o OUT.toml] fit vehicle parameters to targets
+    hugsim mission FILE_OR_NAME [-o DIR] fly a mission, write results/<mission>/
+    hugsim mission --list                list the built-in missions
 
 Exit status: 0 success; 1 the run diverged (its data are still written, marked so) or a
 vehicle failed validation; 2 bad input (unknown name, bad file, out-of-limit command);
@@ -26,6 +28,7 @@ import sys
 import tempfile
 import traceback
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -172,7 +175,49 @@ def _parser() -> argparse.ArgumentParser:
                      help="vehicle file to write (default results/<name>.toml)")
     sweep.add_argument("-o", "--output", type=Path, metavar="OUT.nc",
                        help="netCDF file to write (default results/<config name>.nc)")
+
+    mis = sub.add_parser(
+        "mission", help="fly a mission (glide yo-yos, propelled legs, surfacing) and write "
+                        "its results",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=MISSION_DESCRIPTION,
+        epilog="Examples: hugsim mission --list;  hugsim mission hug-survey   (writes "
+               "results/hug-survey/)")
+    mis.add_argument("mission", nargs="?", metavar="FILE_OR_NAME",
+                     help="built-in mission name (see --list) or a path to a mission .toml "
+                          "file")
+    mis.add_argument("-o", "--output-dir", type=Path, metavar="OUTDIR",
+                     help="directory to write (default results/<mission name>)")
+    mis.add_argument("--no-figures", action="store_true",
+                     help="skip the PNG figures (mission.png and the run figures)")
+    mis.add_argument("--list", action="store_true",
+                     help="list the built-in missions and exit")
+    mis.add_argument("--allow-unphysical", action="store_true",
+                     help="accept a physically inconsistent vehicle (its findings are printed "
+                          "as warnings)")
     return top
+
+
+MISSION_DESCRIPTION = """\
+Fly a mission and write OUTDIR (default results/<mission name>/): run.nc and run.csv
+(the run, with per-sample leg and phase), summary.json (the run's summary plus "legs":
+each leg's times, energy per consumer and checks), mission.png (depth coloured by phase
+and cumulative energy, against distance) and the run figures. Prints a table of the legs
+and the totals. Exits 1 if the run diverges (the data up to the divergence are still
+written, marked invalid) and 2 for a bad mission file (nothing is written).
+
+A mission file is TOML: name, vehicle (a preset or a vehicle .toml path), model
+(longitudinal or 6dof), sample_s (period of the mission logic and autopilots [s]),
+max_duration_s (safety stop [s]), bottom_depth_m (sea floor [m], optional), an [initial]
+table (depth_m, speed_ms, heading_deg) and [[legs]] flown in order, each with a mode:
+  glide      yoyos between top_depth_m and bottom_depth_m at +-glide_angle_deg and
+             speed_ms (optional min_altitude_m, duration_s)
+  propelled  level flight at depth_m and speed_ms (heading_deg in 6dof) until
+             distance_m, duration_s or min_altitude_m
+  surface    rise to surface_depth_m (default 0.5 m) and stay there duration_s
+  drift      neutral commands for duration_s or until depth_m
+Every key is checked: an error names the file, the leg and the field. See
+docs/missions.md, and the built-in missions (hugsim mission --list)."""
 
 
 TRIM_CASES = ("glide", "level", "straight", "spiral")
@@ -215,6 +260,8 @@ def main(argv: list[str] | None = None) -> int:
             return _trim_command(args)
         if args.command == "linearize":
             return _linearize_command(args)
+        if args.command == "mission":
+            return _mission_command(args)
         if args.command == "calibrate":
             from .calibrate import calibrate_from_config
             result = calibrate_from_config(args.config)
@@ -296,12 +343,9 @@ def _check_replaceable(out: Path) -> None:
 
 
 def _write_outputs(result, out: Path, *, figures: bool) -> list[str]:
-    """Write every file into a temporary sibling directory, then move it into place, so
-    that an interrupted run never leaves a half-written result directory."""
-    _check_replaceable(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
+    """Write a run's files (see :func:`_write_atomically`)."""
+
+    def write(tmp: Path) -> None:
         opts = result.scenario.output
         if opts.netcdf:
             result.to_netcdf(tmp / "run.nc")
@@ -311,6 +355,19 @@ def _write_outputs(result, out: Path, *, figures: bool) -> list[str]:
         if figures and opts.figures and len(result.t) > 1:
             from .plotting import save_figures
             save_figures(result, tmp)
+
+    return _write_atomically(out, write)
+
+
+def _write_atomically(out: Path, write: Callable[[Path], None]) -> list[str]:
+    """Write every file (``write(directory)``) into a temporary sibling directory, then
+    move it into place, so that an interrupted run never leaves a half-written result
+    directory. Returns the names of the files written."""
+    _check_replaceable(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        write(tmp)
         tmp.chmod(0o755)  # mkdtemp makes it private; a result directory is not
         if out.exists():
             shutil.rmtree(out)
@@ -345,6 +402,115 @@ def _print_summary(result, out: Path, written: list[str]) -> None:
     rows.append(("files", f"{out}/ ({', '.join(written)})"))
     width = max(len(k) for k, _ in rows)
     for key, value in rows:
+        print(f"{key:<{width}}  {value}")
+
+
+def _mission_command(args) -> int:
+    from .mission import load_mission, mission_names, plan_mission, run_mission
+
+    if args.list:
+        for name in mission_names():
+            m = load_mission(name)
+            print(f"{name:<16} {m.model:<12} vehicle {m.vehicle:<20} {m.description}")
+        return EXIT_OK
+    if args.mission is None:
+        raise ValueError("mission: give FILE_OR_NAME (a built-in mission, see hugsim mission "
+                         "--list, or a mission .toml file)")
+    mission = load_mission(args.mission)
+    out = args.output_dir if args.output_dir is not None else Path("results") / mission.name
+    _check_replaceable(out)  # refuse before flying, not only after
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", UnphysicalVehicleWarning)
+        plan = plan_mission(mission, allow_unphysical=args.allow_unphysical)
+    for w in caught:
+        print(f"hugsim: warning: {w.message}", file=sys.stderr)
+    flown = run_mission(mission, plan=plan)
+    written = _write_atomically(out, lambda tmp: _write_mission_files(
+        flown, tmp, figures=not args.no_figures))
+    _print_mission(flown, out, written)
+    result = flown.result
+    if not result.ok:
+        print(f"hugsim: {result.message}. The data up to that point are in "
+              f"{out} and are marked invalid (summary.json: \"valid\": false).", file=sys.stderr)
+        return EXIT_DIVERGED
+    if result.status != "completed":
+        print(f"hugsim: warning: the mission did not finish: {result.message}", file=sys.stderr)
+    return EXIT_OK
+
+
+def _write_mission_files(flown, directory: Path, *, figures: bool) -> None:
+    import json
+
+    from .results import _jsonable
+
+    result = flown.result
+    result.to_netcdf(directory / "run.nc")
+    result.to_csv(directory / "run.csv")
+    # the JSON helper of SimResult.write_summary, on the mission's summary
+    (directory / "summary.json").write_text(json.dumps(_jsonable(flown.summary()),
+                                                       indent=2) + "\n")
+    if figures and len(result.t) > 1:
+        from .plotting import save_figures
+        from .plotting.mission import MISSION_FIGURE_FILE, save_mission_figure
+        save_mission_figure(flown, directory / MISSION_FIGURE_FILE)
+        save_figures(result, directory)
+
+
+def _leg_check(entry: dict) -> str:
+    """One line of a leg's own check (see :func:`hugsim.mission.run_mission`)."""
+    if entry["mode"] == "glide":
+        turns = entry.get("turns", [])
+        if not turns:
+            return f"no turn checked; {entry.get('yoyos_completed', 0)} yo-yo(s)"
+        worst = max(abs(t["error_m"]) for t in turns)
+        return (f"{len(turns)} turns, max |error| {worst:.2f} m; "
+                f"{entry.get('yoyos_completed', 0)} yo-yo(s)")
+    if entry["mode"] == "propelled":
+        if "settled" not in entry:
+            return "-"
+        if not entry["settled"]:
+            return "did not settle (depth within 1 m, speed within 5 %)"
+        return (f"settled after {entry['settled_after_s']:.4g} s, then max depth error "
+                f"{entry['max_depth_error_after_settling_m']:.2f} m")
+    if entry["mode"] == "surface":
+        t = entry.get("surfaced_at_s")
+        return "did not surface" if t is None else f"surfaced at {t:.6g} s"
+    return "-"
+
+
+def _print_mission(flown, out: Path, written: list[str]) -> None:
+    result = flown.result
+    s = flown.summary()
+    header = ("leg", "mode", "name", "start-end [s]", "energy [Wh]", "check")
+    rows = []
+    for entry in s["legs"]:
+        energy = entry.get("total_energy_J")
+        rows.append((str(entry["leg"]), entry["mode"],
+                     flown.mission.legs[entry["leg"] - 1].name or "-",
+                     f"{entry['start_s']:.6g}-{entry['end_s']:.6g}",
+                     "-" if energy is None else f"{energy / 3600.0:.4g}",
+                     _leg_check(entry)))
+    widths = [max(len(r[k]) for r in [header, *rows]) for k in range(len(header) - 1)]
+    for row in [header, *rows]:
+        print("  ".join(f"{c:<{w}}" for c, w in zip(row, widths, strict=False))
+              + "  " + row[-1])
+    totals = [
+        ("mission", s["mission"]), ("vehicle", s["vehicle"]), ("model", s["model"]),
+        ("status", s["status"] if result.ok else f"{s['status']} (INVALID RESULT)"),
+        ("message", s["message"]), ("simulated time", f"{s['t_final_s']:.6g} s"),
+    ]
+    if s["horizontal_distance_m"] is not None:
+        totals += [("depth range", "{:.2f} .. {:.2f} m".format(*s["depth_range_m"])),
+                   ("horizontal distance", f"{s['horizontal_distance_m']:.2f} m")]
+    if s.get("energy"):
+        en = s["energy"]
+        per = ", ".join(f"{k} {v / 3600.0:.3g}" for k, v in en["energy_J"].items())
+        totals += [("energy used", f"{en['total_Wh']:.4g} Wh ({per} Wh)"),
+                   ("cost of transport", f"{en['cost_of_transport_J_per_m']:.4g} J/m")]
+    totals.append(("files", f"{out}/ ({', '.join(written)})"))
+    width = max(len(k) for k, _ in totals)
+    print()
+    for key, value in totals:
         print(f"{key:<{width}}  {value}")
 
 

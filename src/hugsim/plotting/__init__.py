@@ -7,7 +7,10 @@ not load it. Import it when plotting::
     fig = plot_side_view(result)                 # Fig. 5: depth against horizontal distance
     paths = save_figures(result, "figures/")     # all five figures as PNG files
 
-See :mod:`hugsim.plotting.figures` for the functions.
+    from hugsim.plotting import mission_figure
+    fig = mission_figure(run_mission("hug-survey"))  # depth by phase and energy, per leg
+
+See :mod:`hugsim.plotting.figures` and :mod:`hugsim.plotting.mission` for the functions.
 """
 
 from .figures import (
@@ -19,13 +22,16 @@ from .figures import (
     plot_velocities,
     save_figures,
 )
+from .mission import mission_figure, save_mission_figure
 
 __all__ = [
     "FIGURE_FILES",
+    "mission_figure",
     "plot_attitude_and_inputs",
     "plot_position",
     "plot_side_view",
     "plot_trajectory_3d",
     "plot_velocities",
     "save_figures",
+    "save_mission_figure",
 ]
