@@ -48,9 +48,10 @@ def test_sampled_loop_with_a_constant_law_is_the_open_loop_run(hug_long):
     np.testing.assert_allclose(xs, ref.states, atol=2e-6)
 
 
-def test_pitch_autopilot_step_of_10_deg(hug, hug_long):
+@pytest.mark.parametrize("backend", ["compiled", "scipy"])
+def test_pitch_autopilot_step_of_10_deg(hug, hug_long, backend):
     """hug-consistent at rest, moving-mass pitch autopilot, 10 deg step: at most 10 %
-    overshoot, settles within 2 % (values in docs/control.md)."""
+    overshoot, settles within 2 % (values in docs/control.md); on either path."""
     setpoint = math.radians(10.0)
     # feedforward: the static pitch of a shift, tan(theta) = -(m_mm / m) shift / z_G
     bias = -math.tan(setpoint) * hug.rigid_body.cg_m[2] * hug.rigid_body.mass_kg \
@@ -60,7 +61,7 @@ def test_pitch_autopilot_step_of_10_deg(hug, hug_long):
     i = hug_long.state_names.index("theta")
     t, xs, us, msg = simulate_sampled(
         hug_long, lambda t, x, dt: {"mass_shift": pid.update(setpoint, x[i], dt)}, 200.0,
-        sample_s=0.2)
+        sample_s=0.2, backend=backend)
     theta = np.degrees(xs[:, i])
     assert msg == "completed"
     assert (theta.max() - 10.0) / 10.0 <= 0.10
@@ -69,6 +70,25 @@ def test_pitch_autopilot_step_of_10_deg(hug, hug_long):
     shift = us[:, hug_long.input_names.index("mass_shift")]
     assert np.all(shift <= hug.moving_mass.stroke_max_m + 1e-12)
     assert np.all(shift >= hug.moving_mass.stroke_min_m - 1e-12)
+
+
+def test_both_paths_fly_the_same_sampled_loop(hug_long):
+    """The same PID loop on the compiled path and on scipy's RK45 (the same method and
+    tolerances, independent code) gives the same closed-loop trajectory."""
+    i = hug_long.state_names.index("theta")
+    runs = []
+    for backend in ("compiled", "scipy"):
+        pid = PID(kp=-0.2, ki=-0.003, kd=-2.0, output_min=-0.15, output_max=0.15,
+                  derivative_tau_s=0.2)
+        runs.append(simulate_sampled(
+            hug_long, lambda t, x, dt, pid=pid: {"mass_shift": pid.update(0.1, x[i], dt)},
+            60.0, sample_s=0.5, rtol=1e-9, atol=1e-12, backend=backend))
+    (t1, x1, u1, m1), (t2, x2, u2, m2) = runs
+    assert m1 == m2 == "completed"
+    np.testing.assert_allclose(x1, x2, atol=1e-7)
+    np.testing.assert_allclose(u1, u2, atol=1e-7)
+    with pytest.raises(ValueError, match="backend = 'fortran'"):
+        simulate_sampled(hug_long, lambda t, x, dt: {}, 1.0, backend="fortran")
 
 
 def test_sampled_loop_reports_divergence_and_limits(printed, hug_long):

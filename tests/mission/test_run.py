@@ -162,3 +162,15 @@ def test_propelled_heading_hold_on_6dof():
     psi = flown.result.state("psi")
     assert math.degrees(psi[-1]) == pytest.approx(30.0, abs=1.0)
     assert np.max(np.abs(flown.result.state("z")[150:] - 10.0)) < DEPTH_TOLERANCE_M
+
+
+def test_scipy_path_flies_the_same_mission():
+    """One yo-yo on scipy's RK45 per hold interval and on the compiled path: the same
+    phases at every sample and the same turn depths (independent integrator code)."""
+    mission = yoyo_mission(1)
+    a = run_mission(mission, rtol=1e-9, atol=1e-12)
+    b = run_mission(mission, rtol=1e-9, atol=1e-12, backend="scipy")
+    assert a.result.t.size == b.result.t.size
+    assert np.array_equal(a.phase, b.phase)
+    for ta, tb in zip(a.legs[0]["turns"], b.legs[0]["turns"], strict=True):
+        assert ta["reached_m"] == pytest.approx(tb["reached_m"], abs=1e-6)

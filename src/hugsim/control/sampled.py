@@ -19,7 +19,9 @@ from ..core import integrate as I
 from ..core.layout import N_INPUTS
 from ..core.rhs import KIND_6DOF, KIND_LONGITUDINAL
 from ..inputs import Inputs
-from ..simulate import DivergenceGuard
+from ..simulate import DivergenceGuard, simulate
+
+BACKENDS = ("compiled", "scipy")
 
 
 class HoldStepper:
@@ -27,8 +29,11 @@ class HoldStepper:
     compiled Dormand-Prince integrator (the building block of every sampled loop)."""
 
     def __init__(self, model, *, rtol: float = 1e-6, atol: float = 1e-9,
-                 guard: DivergenceGuard | None = None):
+                 guard: DivergenceGuard | None = None, backend: str = "compiled"):
+        if backend not in BACKENDS:
+            raise ValueError(f"backend = {backend!r} is not one of {', '.join(BACKENDS)}")
         self.model = model
+        self.backend = backend
         self.guard = guard or DivergenceGuard()
         self.rtol, self.atol = rtol, atol
         self._kind = KIND_6DOF if model.kind == "6dof" else KIND_LONGITUDINAL
@@ -53,6 +58,14 @@ class HoldStepper:
 
     def advance(self, t: float, x: np.ndarray, u: np.ndarray, hold_s: float):
         """(state at t + hold_s, None), or (None, the divergence message)."""
+        if self.backend == "scipy":
+            held = Inputs(dict(zip(self.model.input_names, u, strict=True)))
+            res = simulate(self.model, held, hold_s, x, dt_s=hold_s, rtol=self.rtol,
+                           atol=self.atol, guard=self.guard, backend="scipy")
+            if res.status == "diverged":
+                return None, f"in the hold from t = {t:.6g} s (times from there): " \
+                    + res.message
+            return np.array(res.x_final, dtype=float), None
         span = np.array([0.0, hold_s])
         A, B, C, E, P = _TABLEAU
         (status, why, _, n_out, t_final, y_final, t_event, _, _, _,
@@ -70,13 +83,16 @@ class HoldStepper:
 def simulate_sampled(model, law: Callable[[float, np.ndarray, float], Mapping[str, float]],
                      duration_s: float, x0=None, *, sample_s: float = 0.2,
                      base: Mapping[str, float] | None = None, rtol: float = 1e-6,
-                     atol: float = 1e-9, guard: DivergenceGuard | None = None):
+                     atol: float = 1e-9, guard: DivergenceGuard | None = None,
+                     backend: str = "compiled"):
     """Run ``model`` under a sampled control law.
 
     ``law(t, x, dt) -> {input name: command}`` is called at t = 0, sample_s, 2 sample_s, ...
     with the state at that instant; its commands (merged over ``base``, other inputs zero)
     are held for one sample and must lie within the actuator limits (clip them in the law)
     unless the model has actuator dynamics (then commands beyond the limits saturate).
+    ``backend = "compiled"`` advances each hold interval in one compiled Dormand-Prince
+    call, ``"scipy"`` with :func:`hugsim.simulate` on scipy's RK45 (slower; the same steps).
 
     Returns
     -------
@@ -87,7 +103,7 @@ def simulate_sampled(model, law: Callable[[float, np.ndarray, float], Mapping[st
     """
     if not (sample_s > 0 and duration_s > 0):
         raise ValueError(f"sample_s = {sample_s} and duration_s = {duration_s} must be > 0")
-    stepper = HoldStepper(model, rtol=rtol, atol=atol, guard=guard)
+    stepper = HoldStepper(model, rtol=rtol, atol=atol, guard=guard, backend=backend)
     n = int(round(duration_s / sample_s))
     x = model.initial_state() if x0 is None else np.array(x0, dtype=float)
     commands = dict(base or {})

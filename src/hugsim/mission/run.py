@@ -295,19 +295,22 @@ class MissionResult:
 
 
 def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
-                rtol: float = 1e-6, atol: float = 1e-9) -> MissionResult:
+                rtol: float = 1e-6, atol: float = 1e-9,
+                backend: str = "compiled") -> MissionResult:
     """Fly a mission (a :class:`Mission`, a built-in name or a TOML path).
 
     The vehicle flies with actuator dynamics and a free surface
     (``GliderModel(actuators=True, free_surface=True)``); the set points come from
     :func:`~hugsim.mission.plan.plan_mission`. The run stops at the end of the last leg,
     at ``max_duration_s`` (status "event", message saying so) or on divergence.
+    ``backend`` is that of :class:`~hugsim.control.sampled.HoldStepper` ("compiled", or
+    "scipy" for scipy's RK45 on each hold interval: slower, for cross-checks).
     """
     plan = plan or plan_mission(mission)
     mission = plan.mission
     trim_model = plan.model
     model = GliderModel(trim_model.vehicle, trim_model.kind, actuators=True, free_surface=True)
-    stepper = HoldStepper(model, rtol=rtol, atol=atol)
+    stepper = HoldStepper(model, rtol=rtol, atol=atol, backend=backend)
     names = model.state_names
     body = np.zeros(model.n_body_states)
     body[names.index("z")] = mission.initial.depth_m
@@ -356,7 +359,7 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
         t=np.array(ts), states=np.array(xs).reshape(len(ts), model.n_states),
         inputs=np.array(us).reshape(len(ts), model.n_inputs), model=model, status=status,
         message=message, t_final=float(t), x_final=np.array(x), scenario=mission,
-        solver=dict(method="RK45", backend="compiled", rtol=rtol, atol=atol,
+        solver=dict(method="RK45", backend=backend, rtol=rtol, atol=atol,
                     sample_s=dt, controller="mission legs, zero-order hold"),
         extra_variables={
             "leg": (leg_arr.astype(float), {"units": "1", "long_name": "mission leg (1-based)",
