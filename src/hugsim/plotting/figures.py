@@ -452,8 +452,8 @@ def _root_figure(ax) -> Figure:
     return fig
 
 
-def _title_text(result, what: str = "") -> str:
-    """A figure's title: validity, vehicle, scenario, model kind and what is shown."""
+def status_lines(result) -> list[str]:
+    """The first lines of a figure's title: a diverged run's reason, an event's message."""
     lines = []
     if result.status == "diverged":
         lines.append(f"DIVERGED at t = {result.t_final:.4g} s: not a valid result")
@@ -462,6 +462,23 @@ def _title_text(result, what: str = "") -> str:
             lines.append(f"({reason})")
     elif result.status == "event":
         lines.append(result.message)
+    return lines
+
+
+def put_title(fig, ax, owned, result, text, pad=6.0) -> None:
+    """The title in red and bold for a diverged run: the figure's suptitle if we own the
+    figure, else the axes' title (the caller's figure may have its own suptitle)."""
+    color = _DIVERGED_COLOR if result.status == "diverged" else "black"
+    weight = "bold" if result.status == "diverged" else "normal"
+    if owned:
+        fig.suptitle(text, color=color, fontweight=weight, fontsize="medium")
+    else:
+        ax.set_title(text, color=color, fontweight=weight, fontsize="medium", pad=pad)
+
+
+def _title_text(result, what: str = "") -> str:
+    """A figure's title: validity, vehicle, scenario, model kind and what is shown."""
+    lines = status_lines(result)
     run = [f"vehicle {result.vehicle.name}"]
     scenario = getattr(result.scenario, "name", None) if result.scenario is not None else None
     if scenario:
@@ -474,12 +491,5 @@ def _title_text(result, what: str = "") -> str:
 
 
 def _title(fig, axs, owned, result, what):
-    text = _title_text(result, what)
-    color = _DIVERGED_COLOR if result.status == "diverged" else "black"
-    weight = "bold" if result.status == "diverged" else "normal"
-    if owned:
-        fig.suptitle(text, color=color, fontweight=weight, fontsize="medium")
-    else:
-        # the caller owns the figure (and maybe its suptitle): title the first axes
-        axs[0].set_title(text, color=color, fontweight=weight, fontsize="medium")
+    put_title(fig, axs[0], owned, result, _title_text(result, what))
 

@@ -27,7 +27,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.transforms import blended_transform_factory
 
-from .figures import _DIVERGED_COLOR, _new_figure, _root_figure
+from .figures import _new_figure, _root_figure, put_title, status_lines
 
 __all__ = ["CONSUMER_LABELS", "MISSION_FIGURE_FILE", "PHASE_COLORS", "mission_figure",
            "save_mission_figure"]
@@ -276,21 +276,8 @@ def _energy_panel(ax, result, distance, legs) -> None:
 
 def _title(fig, top, owned, flown) -> None:
     result = flown.result
-    lines = []
-    if result.status == "diverged":
-        lines.append(f"DIVERGED at t = {result.t_final:.4g} s: not a valid result")
-        reason = result.message.removeprefix("diverged: ").split(";")[0].strip()
-        if reason:
-            lines.append(f"({reason})")
-    elif result.status == "event":
-        lines.append(result.message)
+    lines = status_lines(result)
     lines.append(f"mission {flown.mission.name}: vehicle {result.vehicle.name}, "
                  f"{result.model.kind} model, {result.t_final:.6g} s")
     lines.append("Depth coloured by phase, and cumulative energy, against distance")
-    text = "\n".join(lines)
-    color = _DIVERGED_COLOR if result.status == "diverged" else "black"
-    weight = "bold" if result.status == "diverged" else "normal"
-    if owned:
-        fig.suptitle(text, color=color, fontweight=weight, fontsize="medium")
-    else:
-        top.set_title(text, color=color, fontweight=weight, fontsize="medium", pad=16)
+    put_title(fig, top, owned, result, "\n".join(lines), pad=16)
