@@ -98,6 +98,8 @@ def pack_actuators(vehicle: Vehicle, limits: dict[str, tuple[float, float]],
     for k, name in enumerate(ACTUATED_INPUT_NAMES):
         p[L.P_ACT_LO + k], p[L.P_ACT_HI + k] = limits[name]
         p[L.P_ACT_TAU + k], p[L.P_ACT_RATE + k] = taus[k], rates[k]
+    p[L.P_STERN_MAX] = limits["stern_thrust"][1]
+    p[L.P_BOW_MAX] = limits["bow_thrust"][1]
     p[L.P_PUMP_POWER_RATE] = rho_g * vehicle.energy.pump_efficiency * a.pump_power_W
     p[L.P_P_ATM] = vehicle.energy.atmospheric_pressure_Pa
 

@@ -28,7 +28,7 @@ from .core.rhs import (
     scheduled_rhs,
 )
 from .inputs import InputLimitError, Inputs
-from .model import GliderModel
+from .model import ACTUATED_INPUT_NAMES, GliderModel
 from .results import SimResult
 
 # scipy.integrate's solvers, imported when the scipy path runs (importing scipy.integrate
@@ -154,6 +154,7 @@ def simulate(
     if y0.shape != (n,) or not np.all(np.isfinite(y0)):
         raise ValueError(f"x0 must be {n} finite numbers ({', '.join(model.state_names)}), "
                          f"got {x0!r}")
+    check_actuator_state(model, y0)
     inputs = Inputs() if inputs is None else inputs
     t_end = float(duration_s)
     grid = np.arange(0.0, t_end + 0.5 * dt_s, dt_s)
@@ -194,6 +195,19 @@ def simulate(
                     n_segments=len(cuts) - 1),
         scenario=scenario,
     )
+
+
+def check_actuator_state(model: GliderModel, x) -> None:
+    """Refuse a start with an actuator beyond its travel (actuator dynamics only)."""
+    if not model.actuators:
+        return
+    limits = model.input_limits()
+    for k, name in enumerate(ACTUATED_INPUT_NAMES):
+        lo, hi = limits[name]
+        value = x[model.n_body_states + k]
+        if not lo - 1e-12 <= value <= hi + 1e-12:
+            raise ValueError(f"x0: {name}_actual = {value:.6g} is outside the actuator's "
+                             f"travel [{lo:.6g}, {hi:.6g}] (SI units, radians)")
 
 
 def schedule_cuts(inputs, duration_s: float) -> np.ndarray:

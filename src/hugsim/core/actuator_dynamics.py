@@ -11,13 +11,13 @@ Control*, on rudder servos):
 The command c is clipped to the actuator's travel [lo, hi] before the lag, so a command
 beyond the limits drives the actuator to its stop and no further: from inside [lo, hi]
 the lag can only approach the clipped command, and the body sees the position clipped to
-[lo, hi] besides (a hard stop, against the integrator's round-off). The buoyancy pump's
+[lo, hi] besides (a hard stop, against the integrator's round-off). The tunnel thrusters
+stay instantaneous, their commands clipped to their maximum force. The buoyancy pump's
 rate of pumping out (more buoyant) is also power-limited, so it slows with depth:
 
     d(Delta_B)/dt <= rho g eta P / (rho g max(z, 0) + p_atm)
 
-(hydraulic power eta P against the absolute ambient pressure). The tunnel thrusters stay
-instantaneous.
+(hydraulic power eta P against the absolute ambient pressure).
 """
 
 from numba import njit
@@ -28,9 +28,11 @@ from . import layout as L
 @njit(cache=True)
 def actuator_positions(x, n_body, commands, prm, out):
     """The inputs the body feels: the actuator states clipped to their travel, and the
-    tunnel-thruster commands as they are."""
+    tunnel-thruster commands clipped to their maximum force."""
     for i in range(L.N_INPUTS):
         out[i] = commands[i]
+    out[L.U_STERN] = min(max(commands[L.U_STERN], -prm[L.P_STERN_MAX]), prm[L.P_STERN_MAX])
+    out[L.U_BOW] = min(max(commands[L.U_BOW], -prm[L.P_BOW_MAX]), prm[L.P_BOW_MAX])
     for k in range(L.N_ACTUATORS):
         a = x[n_body + k]
         out[L.ACTUATED_INPUTS[k]] = min(max(a, prm[L.P_ACT_LO + k]), prm[L.P_ACT_HI + k])

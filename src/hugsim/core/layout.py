@@ -81,7 +81,9 @@ P_ACT_RATE = _B + 3 * N_ACTUATORS
 # P_PUMP_POWER_RATE = rho g eta_pump P_pump [N Pa / s] and p_abs = rho g max(z, 0) + p_atm.
 P_PUMP_POWER_RATE = _B + 4 * N_ACTUATORS
 P_P_ATM = _B + 4 * N_ACTUATORS + 1
-N_PARAMS = _B + 4 * N_ACTUATORS + 2
+# with actuator dynamics the tunnel thrusters stay instantaneous but saturate too: |F| <= max
+P_STERN_MAX, P_BOW_MAX = _B + 4 * N_ACTUATORS + 2, _B + 4 * N_ACTUATORS + 3
+N_PARAMS = _B + 4 * N_ACTUATORS + 4
 
 # Scratch buffer of the right-hand side (allocated once per run, reused). M depends only on
 # the moving-mass shift, so M and its inverses are kept with the shift they belong to and
