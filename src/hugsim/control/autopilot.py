@@ -71,6 +71,13 @@ def _check_gains(owner: str, **values: float) -> None:
                              "are magnitudes: the autopilot applies the plant's sign itself)")
 
 
+def _tune(ap, owner: str, defaults) -> None:
+    """Fill the gains left None with the tuned defaults, and check them."""
+    ap.kp, ap.ki, ap.kd, ap.derivative_tau_s = _fill(
+        (ap.kp, ap.ki, ap.kd, ap.derivative_tau_s), defaults)
+    _check_gains(owner, kp=ap.kp, ki=ap.ki, kd=ap.kd, derivative_tau_s=ap.derivative_tau_s)
+
+
 def _state_index(model, name: str, owner: str) -> int:
     if name not in model.state_names:
         raise ValueError(f"{owner} needs the state {name!r}, which the {model.kind} model "
@@ -129,10 +136,7 @@ class PitchAutopilot:
         if self.actuator not in PITCH_ACTUATORS:
             raise ValueError(f"PitchAutopilot: actuator = {self.actuator!r} is not one of "
                              f"{', '.join(PITCH_ACTUATORS)}")
-        self.kp, self.ki, self.kd, self.derivative_tau_s = _fill(
-            (self.kp, self.ki, self.kd, self.derivative_tau_s), _PITCH_GAINS[self.actuator])
-        _check_gains("PitchAutopilot", kp=self.kp, ki=self.ki, kd=self.kd,
-                     derivative_tau_s=self.derivative_tau_s)
+        _tune(self, "PitchAutopilot", _PITCH_GAINS[self.actuator])
         self.theta_index = _state_index(self.model, "theta", "PitchAutopilot")
         self.limits = _limits(self.model, self.actuator)
         if not self.limits[0] <= self.bias <= self.limits[1]:
@@ -196,10 +200,7 @@ class DepthAutopilot:
         if self.actuator not in DEPTH_ACTUATORS:
             raise ValueError(f"DepthAutopilot: actuator = {self.actuator!r} is not one of "
                              f"{', '.join(DEPTH_ACTUATORS)}")
-        self.kp, self.ki, self.kd, self.derivative_tau_s = _fill(
-            (self.kp, self.ki, self.kd, self.derivative_tau_s), _DEPTH_GAINS[self.actuator])
-        _check_gains("DepthAutopilot", kp=self.kp, ki=self.ki, kd=self.kd,
-                     derivative_tau_s=self.derivative_tau_s)
+        _tune(self, "DepthAutopilot", _DEPTH_GAINS[self.actuator])
         self.z_index = _state_index(self.model, "z", "DepthAutopilot")
         if self.actuator == "buoyancy_change":
             if self.pitch is not None:
@@ -278,10 +279,7 @@ class SpeedAutopilot:
     limits: tuple[float, float] = field(init=False)
 
     def __post_init__(self):
-        self.kp, self.ki, self.kd, self.derivative_tau_s = _fill(
-            (self.kp, self.ki, self.kd, self.derivative_tau_s), _SPEED_GAINS)
-        _check_gains("SpeedAutopilot", kp=self.kp, ki=self.ki, kd=self.kd,
-                     derivative_tau_s=self.derivative_tau_s)
+        _tune(self, "SpeedAutopilot", _SPEED_GAINS)
         max_thrust = self.model.vehicle.thruster.max_thrust_N
         if not max_thrust > 0:
             raise ValueError(f"SpeedAutopilot: vehicle {self.model.vehicle.name!r} has no "
@@ -333,10 +331,7 @@ class HeadingAutopilot:
         if self.model.kind != "6dof":
             raise ValueError(f"HeadingAutopilot needs the 6-DOF model (model = '6dof'); the "
                              f"{self.model.kind!r} model has no heading psi and no rudder")
-        self.kp, self.ki, self.kd, self.derivative_tau_s = _fill(
-            (self.kp, self.ki, self.kd, self.derivative_tau_s), _HEADING_GAINS)
-        _check_gains("HeadingAutopilot", kp=self.kp, ki=self.ki, kd=self.kd,
-                     derivative_tau_s=self.derivative_tau_s)
+        _tune(self, "HeadingAutopilot", _HEADING_GAINS)
         self.psi_index = _state_index(self.model, "psi", "HeadingAutopilot")
         self.limits = _limits(self.model, "rudder")
         if not self.limits[0] <= self.bias <= self.limits[1]:
