@@ -99,6 +99,11 @@ def test_surface_leg_floats_at_the_surface(survey):
 def test_leg_energies_add_up_to_the_total(survey):
     total = survey.summary()["energy"]["total_J"]
     assert sum(leg["total_energy_J"] for leg in survey.legs) == pytest.approx(total, rel=1e-9)
+    track = survey.result.outputs()["horizontal_distance"][-1]
+    assert sum(leg["track_m"] for leg in survey.legs) == pytest.approx(track, rel=1e-9)
+    for leg in survey.legs:
+        assert leg["cost_of_transport_J_per_m"] == pytest.approx(
+            leg["total_energy_J"] / leg["track_m"])
     propelled = survey.legs[1]["energy_J"]
     assert propelled["thruster"] > 10 * survey.legs[0]["energy_J"]["thruster"]
     assert survey.legs[0]["energy_J"]["pump"] > 0 and propelled["pump"] == 0.0

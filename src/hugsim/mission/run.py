@@ -373,8 +373,10 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
 
 
 def _leg_reports(legs, plan, result, leg_arr) -> list[dict]:
-    """Each leg's times, distance, energy per consumer and its own checks."""
+    """Each leg's times, energy per consumer, horizontal track and cost of transport, and
+    its own checks."""
     budget = energy_budget(result) if result.t.size > 1 else None
+    track = result.outputs()["horizontal_distance"]
     out = []
     for k, (leg, lp) in enumerate(zip(legs, plan.legs, strict=True)):
         if not hasattr(leg, "t_end"):
@@ -387,6 +389,9 @@ def _leg_reports(legs, plan, result, leg_arr) -> list[dict]:
             entry["energy_J"] = {c: float(budget.cumulative[c][b] - budget.cumulative[c][a])
                                  for c in CONSUMERS}
             entry["total_energy_J"] = float(sum(entry["energy_J"].values()))
+            entry["track_m"] = float(track[b] - track[a])
+            entry["cost_of_transport_J_per_m"] = (entry["total_energy_J"] / entry["track_m"]
+                                                  if entry["track_m"] > 0 else math.inf)
         entry.update(leg.report())
         out.append(entry)
     return out
