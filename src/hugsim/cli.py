@@ -95,6 +95,14 @@ def _parser() -> argparse.ArgumentParser:
                      help="sign structure of the Coriolis and restoring terms: Newton's "
                           "(fossen) or as printed in the paper's eq. 13 (needs "
                           "--allow-unphysical)")
+    run.add_argument("--actuators", action="store_true", default=None,
+                     help="actuator dynamics: lags, rate limits and saturation of the "
+                          "vehicle's [actuators] table, the actuators starting at zero "
+                          "(default: the scenario's actuators, else instantaneous)")
+    run.add_argument("--free-surface", action="store_true", default=None,
+                     help="buoyancy falls as the hull breaks the surface, so a buoyant "
+                          "vehicle floats (default: the scenario's free_surface, else deep "
+                          "water everywhere)")
     run.add_argument("--output-dir", type=Path, metavar="DIR",
                      help="directory to write (default results/<scenario>[_<vehicle>])")
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
@@ -303,7 +311,8 @@ def _run(args) -> int:
         warnings.simplefilter("always", UnphysicalVehicleWarning)
         result = run_scenario(scenario, vehicle=args.vehicle, model=args.model,
                               duration_s=args.duration, allow_unphysical=args.allow_unphysical,
-                              signs=args.signs, backend=args.backend)
+                              signs=args.signs, backend=args.backend,
+                              actuators=args.actuators, free_surface=args.free_surface)
     for w in caught:
         print(f"hugsim: warning: {w.message}", file=sys.stderr)
     name = result.scenario.name

@@ -79,6 +79,8 @@ class Scenario:
     model: str = "longitudinal"
     duration_s: float = 1000.0
     description: str = ""
+    actuators: bool = False
+    free_surface: bool = False
     initial_state: dict = field(default_factory=dict)
     inputs: dict = field(default_factory=dict)
     solver: SolverOptions = SolverOptions()
@@ -152,7 +154,8 @@ def scenario_from_dict(data: dict, *, source: str = "<dict>") -> Scenario:
             raise ScenarioError(f"{where}: unknown section [{key}] (allowed: "
                                 f"{', '.join(sorted(allowed))})")
     head = _table(data, "scenario", where)
-    head_keys = {"name", "description", "vehicle", "model", "duration_s"}
+    head_keys = {"name", "description", "vehicle", "model", "duration_s", "actuators",
+                 "free_surface"}
     for key in head:
         if key not in head_keys:
             raise ScenarioError(f"{where}: unknown field scenario.{key} (allowed: "
@@ -182,6 +185,7 @@ def scenario_from_dict(data: dict, *, source: str = "<dict>") -> Scenario:
     scenario = Scenario(
         name=head["name"], vehicle=vehicle, model=head.get("model", "longitudinal"),
         duration_s=head.get("duration_s", 1000.0), description=head.get("description", ""),
+        actuators=head.get("actuators", False), free_surface=head.get("free_surface", False),
         initial_state=dict(initial), inputs=dict(inputs),
         solver=_options(SolverOptions, _table(data, "solver", where), "solver", where),
         output=_options(OutputOptions, _table(data, "output", where), "output", where),
@@ -204,6 +208,10 @@ def check_scenario(s: Scenario) -> None:
     if s.model not in MODEL_KINDS:
         raise ScenarioError(f"{where}: scenario.model = {s.model!r} is not one of "
                             f"{', '.join(MODEL_KINDS)}")
+    for key in ("actuators", "free_surface"):
+        if not isinstance(getattr(s, key), bool):
+            raise ScenarioError(f"{where}: scenario.{key} = {getattr(s, key)!r} must be true "
+                                "or false")
     if isinstance(s.duration_s, bool) or not (isinstance(s.duration_s, (int, float))
                                               and s.duration_s > 0):
         raise ScenarioError(f"{where}: scenario.duration_s = {s.duration_s!r} must be > 0")
@@ -229,7 +237,7 @@ def check_scenario(s: Scenario) -> None:
 
 def initial_state(scenario: Scenario, model: GliderModel):
     """The scenario's initial state as the model's state vector (SI, radians)."""
-    x0 = [0.0] * model.n_states
+    x0 = list(model.initial_state())  # actuators (if modelled) at rest at zero
     for key, value in scenario.initial_state.items():
         name, factor = INITIAL_STATE_KEYS[key]
         if name not in model.state_names:
@@ -246,7 +254,8 @@ def run_scenario(scenario: Scenario | str | Path, *,
                  vehicle: str | Path | Vehicle | None = None,
                  model: str | None = None, duration_s: float | None = None,
                  allow_unphysical: bool = False, signs: str | None = None,
-                 backend: str = "auto") -> SimResult:
+                 backend: str = "auto", actuators: bool | None = None,
+                 free_surface: bool | None = None) -> SimResult:
     """Run a scenario; the keyword options override the scenario's own.
 
     Parameters
@@ -269,12 +278,17 @@ def run_scenario(scenario: Scenario | str | Path, *,
     backend
         ``"auto"`` (compiled where possible), ``"compiled"`` or ``"scipy"``
         (see :func:`hugsim.simulate`).
+    actuators, free_surface
+        Actuator dynamics and the free surface (:class:`~hugsim.GliderModel`) instead of the
+        scenario's ``actuators`` / ``free_surface``; with actuator dynamics the actuators
+        start at rest at zero and follow the scenario's commands.
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     given = vehicle if isinstance(vehicle, Vehicle) else None
     name = given.name if given is not None else (None if vehicle is None else str(vehicle))
-    scenario = scenario.with_options(vehicle=name, model=model, duration_s=duration_s)
+    scenario = scenario.with_options(vehicle=name, model=model, duration_s=duration_s,
+                                     actuators=actuators, free_surface=free_surface)
     check_scenario(scenario)
     veh = given or load_vehicle(scenario.vehicle, allow_unphysical=allow_unphysical)
     if signs is not None:
@@ -289,7 +303,8 @@ def run_scenario(scenario: Scenario | str | Path, *,
             warnings.warn(f"vehicle {veh.name!r} run with the printed sign structure:\n"
                           + "\n".join(f"  - {f}" for f in findings),
                           UnphysicalVehicleWarning, stacklevel=2)
-    glider = GliderModel(veh, scenario.model)
+    glider = GliderModel(veh, scenario.model, actuators=scenario.actuators,
+                         free_surface=scenario.free_surface)
     inputs = inputs_from_table(scenario.inputs, veh, where=f"{scenario.source}: inputs")
     events = []
     if scenario.stop.depth_m is not None:

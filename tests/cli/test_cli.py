@@ -89,6 +89,27 @@ def test_run_options_reach_the_run(cli, workdir):
     assert not (workdir / "results").exists()
 
 
+def test_run_with_actuator_dynamics_and_free_surface(cli, workdir):
+    """--actuators: the thruster spins up as 1 - exp(-t / tau) (tau = 1 s, the preset's
+    default) instead of stepping, the bladder ramps at the pump's rate and settles, the
+    saturation record is in summary.json; --free-surface is accepted with it."""
+    target = workdir / "act"
+    code, out, err = cli("run", "paper-thruster", "--no-figures", "--duration", "20",
+                         "--dt", "0.5", "--actuators", "--free-surface",
+                         "--output-dir", str(target))
+    assert code == 0, err
+    t = _csv_column(target / "run.csv", "time [s]")
+    thrust = _csv_column(target / "run.csv", "thrust_actual [1]")
+    np.testing.assert_allclose(thrust, 1.0 - np.exp(-t / 1.0), atol=1e-5)
+    bladder = _csv_column(target / "run.csv", "buoyancy_change_actual [N]")
+    assert bladder[0] == 0.0 and bladder[-1] == pytest.approx(-1.0, abs=1e-4)
+    summary = json.loads((target / "summary.json").read_text())
+    assert summary["actuators"] is True and summary["free_surface"] is True
+    assert set(summary["saturation"]) == {"buoyancy_change", "mass_shift", "elevator",
+                                          "rudder", "thrust"}
+    assert summary["saturation"]["buoyancy_change"]["rate_s"] > 5.0  # 1 N at 0.1 N/s
+
+
 def test_rerun_replaces_the_result_directory(cli, workdir):
     for duration in ("20", "10"):
         code, _, err = cli("run", "paper-thruster", "--no-figures", "--duration", duration)

@@ -283,3 +283,22 @@ def test_command_outside_the_limits(tmp_path):
 def test_bad_overrides(option, value):
     with pytest.raises(ScenarioError, match=option.replace("_s", "")):
         run_scenario("paper-thruster", **{option: value})
+
+
+@pytest.mark.parametrize("key", ["actuators", "free_surface"])
+def test_model_options_must_be_booleans(key):
+    data = {"scenario": {"name": "x", "vehicle": "hug-consistent", key: 1}}
+    with pytest.raises(ScenarioError, match=f"scenario.{key} = 1 must be true or false"):
+        scenario_from_dict(data)
+
+
+def test_scenario_with_actuators_starts_them_at_rest():
+    """With actuator dynamics the bladder starts at zero and ramps to the scenario's
+    -1 N at the pump's rate (0.098 N/s at the surface for the preset's defaults)."""
+    res = run_scenario("paper-thruster", actuators=True, duration_s=5.0)
+    assert res.model.actuators and not res.model.free_surface
+    b = res.actuator("buoyancy_change")
+    assert b[0] == 0.0
+    rate = 1000.0 * 9.8 * 0.01e-3  # rho g x 10 mL/s, below the power limit at the surface
+    k = np.searchsorted(res.t, 2.0)
+    assert b[k] == pytest.approx(-rate * res.t[k], rel=0.05)
