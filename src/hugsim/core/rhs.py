@@ -162,23 +162,29 @@ STATUS_SINGULAR = 1
 STATUS_NONFINITE = 2
 
 
+@njit(cache=True, inline="always")
+def _body_rhs(kind, x, inputs, prm, work, dx):
+    # the body kernels read and write only the first 12 (6) slots of x and dx
+    if kind == KIND_6DOF:
+        return rhs_6dof(x, inputs, prm, work, dx)
+    return rhs_longitudinal(x, inputs, prm, work, dx)
+
+
 @njit(cache=True)
 def model_rhs(kind, x, inputs, prm, work, dx):
     """The model's right-hand side with a status: STATUS_OK, _SINGULAR or _NONFINITE.
 
     With actuator dynamics, ``inputs`` are the commands and x ends with the actuators.
     """
-    n_body = L.N_STATES_6DOF if kind == KIND_6DOF else L.N_STATES_LONG
-    felt = inputs
     if prm[L.P_ACTUATORS] != 0.0:
+        n_body = L.N_STATES_6DOF if kind == KIND_6DOF else L.N_STATES_LONG
         felt = work[L.WORK_ACT_INPUTS:L.WORK_ACT_INPUTS + L.N_INPUTS]
         actuator_positions(x, n_body, inputs, prm, felt)
         depth = x[L.X_Z] if kind == KIND_6DOF else x[1]
         actuator_rates(x, n_body, depth, inputs, prm, dx)
-    if kind == KIND_6DOF:
-        ok = rhs_6dof(x[:n_body], felt, prm, work, dx[:n_body])
+        ok = _body_rhs(kind, x, felt, prm, work, dx)
     else:
-        ok = rhs_longitudinal(x[:n_body], felt, prm, work, dx[:n_body])
+        ok = _body_rhs(kind, x, inputs, prm, work, dx)
     if not ok:
         return STATUS_SINGULAR
     for k in range(dx.shape[0]):
