@@ -223,7 +223,7 @@ table (depth_m, speed_ms, heading_deg) and [[legs]] flown in order, each with a 
   propelled  level flight at depth_m and speed_ms (heading_deg in 6dof) until
              distance_m, duration_s or min_altitude_m
   surface    rise to surface_depth_m (default 0.5 m) and stay there duration_s
-  drift      neutral commands for duration_s or until depth_m
+  drift      unpowered (bladder and moving mass held) for duration_s or until depth_m
 Every key is checked: an error names the file, the leg and the field. See
 docs/missions.md, and the built-in missions (hugsim mission --list)."""
 
