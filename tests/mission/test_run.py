@@ -179,3 +179,33 @@ def test_scipy_path_flies_the_same_mission():
     assert np.array_equal(a.phase, b.phase)
     for ta, tb in zip(a.legs[0]["turns"], b.legs[0]["turns"], strict=True):
         assert ta["reached_m"] == pytest.approx(tb["reached_m"], abs=1e-6)
+
+
+def test_glide_entered_below_its_lower_limit_climbs_first():
+    """From a propelled leg at 45 m into yo-yos between 5 and 30 m: the entry climb is not
+    a checked turn (nothing is learnt from it), then one full yo-yo within 1 m."""
+    flown = run_mission(mission_from_dict({
+        "name": "deep-entry", "vehicle": "hug-consistent", "initial": {"depth_m": 45.0,
+                                                                        "speed_ms": 0.6},
+        "legs": [{"mode": "propelled", "depth_m": 45.0, "speed_ms": 0.6, "duration_s": 60.0},
+                 {"mode": "glide", "yoyos": 1, "top_depth_m": 5.0, "bottom_depth_m": 30.0,
+                  "glide_angle_deg": 25.0, "speed_ms": 0.18}]}))
+    glide = flown.legs[1]
+    assert flown.result.status == "completed"
+    assert [t["at"] for t in glide["turns"]] == ["top", "bottom", "top"]
+    assert max(abs(t["error_m"]) for t in glide["turns"]) <= DEPTH_TOLERANCE_M
+    assert glide["yoyos_completed"] == 1
+
+
+def test_last_climb_to_the_surface_ends_afloat():
+    """A top limit of 0 m cannot be crossed by the centre of a floating hull (it rests a
+    little below z = 0): the last climb ends when the vehicle floats, not at a time-out."""
+    flown = run_mission(mission_from_dict({
+        "name": "to-surface", "vehicle": "hug-consistent",
+        "legs": [{"mode": "glide", "yoyos": 1, "top_depth_m": 0.0, "bottom_depth_m": 20.0,
+                  "glide_angle_deg": 25.0, "speed_ms": 0.18, "duration_s": 5000.0}]}))
+    leg = flown.legs[0]
+    assert leg["yoyos_completed"] == 1
+    assert leg["end_s"] < 5000.0
+    z_end = flown.result.state("z")[-1]
+    assert 0.0 < z_end <= 0.5 * flown.result.vehicle.diameter_m

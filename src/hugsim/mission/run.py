@@ -86,21 +86,34 @@ class _Leg:
 
 
 class _Glide(_Leg):
+    """Yo-yos: descent, a turn at the bottom (inflection), ascent, a turn at the top, ...
+
+    ``yoyos`` dives each followed by a climb; the last climb ends the leg at
+    ``top_depth_m``. A leg entered below its lower limit first climbs, and one entered
+    while rising first turns down; those entry turns are the previous leg's doing, so they
+    are neither checked nor learnt from.
+    """
+
     def __init__(self, plan, model, mission):
         super().__init__(plan, model, mission)
         self.dive = _commands(plan.dive)
         self.climb = _commands(plan.climb)
         self.extremes: list[tuple[str, float, float]] = []  # (limit kind, limit, reached)
         self.correction = {"bottom": 0.0, "top": 0.0}
+        # a climb that ends in the surface layer: floating counts as arrived
+        self.surface_layer = 0.5 * model.vehicle.diameter_m if model.free_surface else 0.0
 
     def start(self, t, x):
         super().start(t, x)
-        self.half_cycles = 0
-        # a leg entered while rising (after a climb) turns down first; that turn is the
-        # previous leg's, so it is neither checked nor learnt from
-        rising = self.s.depth_rate(x) < 0
-        self.phase, self.turning = ("inflection", "entry") if rising else ("descent", None)
-        self.extreme = x[self.s.iz]
+        self.dives = self.yoyos_done = 0
+        z, rising = x[self.s.iz], self.s.depth_rate(x) < 0
+        if z >= self._bottom():
+            self.phase, self.turning = "inflection", "entry-bottom"
+        elif rising:
+            self.phase, self.turning = "inflection", "entry-top"
+        else:
+            self.phase, self.turning = "descent", None
+        self.extreme = z
 
     def _bottom(self) -> float:
         limit = self.leg.bottom_depth_m
@@ -114,9 +127,8 @@ class _Glide(_Leg):
         rate (2/3 of |zdot| T), plus the pump's lag."""
         p = self.model.params
         b = x[self.s.ib]
-        target = toward["buoyancy_change"]
         rate = p[L.P_ACT_RATE]
-        if target > b:  # pumping out: power-limited at depth
+        if toward["buoyancy_change"] > b:  # pumping out: power-limited at depth
             rho_g = p[L.P_RHO] * p[L.P_G]
             rate = min(rate, p[L.P_PUMP_POWER_RATE]
                        / (rho_g * max(x[self.s.iz], 0.0) + p[L.P_P_ATM]))
@@ -124,6 +136,7 @@ class _Glide(_Leg):
 
     def step(self, t, x, dt):
         z, zdot = x[self.s.iz], self.s.depth_rate(x)
+        top = self.leg.top_depth_m
         if self.leg.duration_s is not None and t - self.t0 >= self.leg.duration_s:
             return self.dive, self.phase, True
         if self.phase == "descent":
@@ -133,28 +146,30 @@ class _Glide(_Leg):
                 self.phase, self.turning = "inflection", "bottom"
         elif self.phase == "ascent":
             self.extreme = min(self.extreme, z)
-            stop = z - self._travel_while_turning(x, zdot, self.dive)
-            last = self.half_cycles + 1 == 2 * self.leg.yoyos
-            if last and z <= self.leg.top_depth_m:  # the last climb ends the leg at the top
-                self.half_cycles += 1
-                self._record("top", self.leg.top_depth_m)
-                return self.climb, "ascent", True
-            if not last and stop <= self.leg.top_depth_m + self.correction["top"]:
-                self.half_cycles += 1
+            if self.dives == self.leg.yoyos:  # the last climb ends the leg at the top
+                floating = z <= self.surface_layer and zdot > -1e-3
+                if z <= top or floating:
+                    self._record("top", top)
+                    self.yoyos_done += 1
+                    return self.climb, "ascent", True
+            elif z - self._travel_while_turning(x, zdot, self.dive) \
+                    <= top + self.correction["top"]:
                 self.phase, self.turning = "inflection", "top"
-        if self.phase == "inflection" and self.turning == "bottom":
-            self.extreme = max(self.extreme, z)
-            if zdot < 0:  # turned round: rising
-                self._record("bottom", self._bottom())
-                self.phase, self.half_cycles = "ascent", self.half_cycles + 1
-        elif self.phase == "inflection":
-            self.extreme = min(self.extreme, z)
-            if zdot > 0:  # turned round: sinking
+        if self.phase == "inflection":
+            climbing = self.turning in ("bottom", "entry-bottom")
+            self.extreme = max(self.extreme, z) if climbing else min(self.extreme, z)
+            if climbing and zdot < 0:  # turned round: rising
+                if self.turning == "bottom":
+                    self._record("bottom", self._bottom())
+                    self.dives += 1
+                self.phase, self.extreme = "ascent", z
+            elif not climbing and zdot > 0:  # turned round: sinking
                 if self.turning == "top":
-                    self._record("top", self.leg.top_depth_m)
+                    self._record("top", top)
+                    self.yoyos_done += self.dives > self.yoyos_done
                 self.phase, self.extreme = "descent", z
-        climbing = self.phase == "ascent" or (self.phase == "inflection"
-                                              and self.turning == "bottom")
+        climbing = self.phase == "ascent" or self.turning in ("bottom", "entry-bottom") \
+            and self.phase == "inflection"
         return (self.climb if climbing else self.dive), self.phase, False
 
     def _record(self, kind, limit):
@@ -167,7 +182,7 @@ class _Glide(_Leg):
         return {"turns": [{"at": kind, "limit_m": limit, "reached_m": reached,
                            "error_m": reached - limit} for kind, limit, reached in
                           self.extremes],
-                "yoyos_completed": self.half_cycles // 2}
+                "yoyos_completed": self.yoyos_done}
 
 
 class _Propelled(_Leg):
