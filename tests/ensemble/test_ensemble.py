@@ -249,6 +249,36 @@ def test_per_run_initial_states(hug, inputs, kind):
         assert float(ds.horizontal_distance[2]) > abs(float(ds.x_displacement[2])) + 10
 
 
+@pytest.mark.parametrize("backend", ["compiled", "serial"])
+def test_ensemble_with_actuator_dynamics_and_free_surface(hug, inputs, backend):
+    """actuators=True, free_surface=True: the runs carry the five actuator states (at rest
+    at zero when x0 is None) and equal single simulations of that model, on the parallel
+    kernel and on the serial loop; the pump rate (a varied parameter) shows in the
+    trajectories as the closed form of the rate-limited lag says."""
+    runs = E.grid({"actuators.pump_rate_L_per_s": [0.01, 0.005]})
+    ds = E.simulate_many(hug, "longitudinal", inputs, DURATION, runs, backend=backend,
+                         trajectories=True, actuators=True, free_surface=True)
+    model = GliderModel(hug, "longitudinal", actuators=True, free_surface=True)
+    assert list(ds.state.values) == list(model.state_names)
+    assert ds.attrs["actuator_dynamics"] == 1 and ds.attrs["free_surface"] == 1
+    k = model.state_names.index("buoyancy_change_actual")
+    np.testing.assert_array_equal(ds.trajectory[:, 0, :], 0.0)
+    for r in range(2):
+        m = GliderModel(E.vary_vehicle(hug, runs[r]), "longitudinal", actuators=True,
+                        free_surface=True)
+        res = hugsim.simulate(m, inputs, DURATION, None, dt_s=1.0, backend="compiled")
+        assert_run_matches(ds.isel(run=r), res)
+    # the lag a' = sat_r((c - a) / tau) from 0 to c = -1 N: the rate limit r = rho g q
+    # until |c - a| = r tau, then exponential; within 0.1 % of c at
+    # (1 - r tau) / r + tau ln(r tau / 0.001), seen at the next 1 s sample
+    tau, rho_g = hug.actuators.pump_time_constant_s, 1000.0 * 9.8
+    for r, q in enumerate((0.01e-3, 0.005e-3)):
+        rate = rho_g * q
+        t_reach = (1 - rate * tau) / rate + tau * math.log(rate * tau / 0.001)
+        first = float(ds.time[np.argmax(ds.trajectory[r, :, k].values <= -0.999)])
+        assert first == math.ceil(t_reach)
+
+
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
 def test_results_do_not_depend_on_threads_or_jobs(hug, inputs):
     runs = E.sample({"damping.X_uu": ("relative_uniform", 0.2),

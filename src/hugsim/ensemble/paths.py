@@ -41,6 +41,8 @@ _SECTIONS: dict[str, tuple[str, ...]] = {
     "moving_mass": ("moving_mass",),
     "buoyancy_engine": ("buoyancy_engine",),
     "lift_drag": ("lift_drag",),
+    "actuators": ("actuators",),  # used with actuators=True
+    "energy": ("energy",),  # the pump efficiency limits the pump with actuators=True
 }
 # sections whose terms live in a mapping: section -> (attribute, allowed term names)
 _MAPPINGS = {"added_mass": ("derivatives", ADDED_MASS_NAMES),

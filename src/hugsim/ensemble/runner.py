@@ -80,6 +80,8 @@ def simulate_many(
     progress: bool | None = None,
     allow_unphysical: bool = False,
     chunk_size: int | None = None,
+    actuators: bool = False,
+    free_surface: bool = False,
 ):
     """Run one model many times, once per parameter set, and collect per-run metrics.
 
@@ -126,6 +128,10 @@ def simulate_many(
     progress
         Show a tqdm progress bar on stderr; None (default) shows one for 200 runs or
         more when stderr is a terminal.
+    actuators, free_surface
+        Fly every run with actuator dynamics and/or the free surface
+        (:class:`~hugsim.GliderModel`); x0 then includes the actuators' positions (zero,
+        at rest, when x0 is None).
     allow_unphysical
         Integrate every parameter set without the physical-consistency check (see the
         module docstring; input limits and the model's own requirements still apply).
@@ -188,8 +194,9 @@ def simulate_many(
             out[p.canonical] = _number(value, f"runs[{k}][{path!r}]")
         canonical_runs.append(out)
     n_runs = len(canonical_runs)
-    n_states = 12 if kind == "6dof" else 6
-    state_model = GliderModel(vehicle, kind)  # raises if the model cannot take the vehicle
+    # raises if the model cannot take the vehicle
+    state_model = GliderModel(vehicle, kind, actuators=actuators, free_surface=free_surface)
+    n_states = state_model.n_states
     y0 = np.zeros((n_runs, n_states)) if x0 is None else np.array(x0, dtype=float)
     if y0.shape == (n_states,):
         y0 = np.tile(y0, (n_runs, 1))
@@ -200,13 +207,14 @@ def simulate_many(
     y0 = np.ascontiguousarray(y0)
     grid_t = _output_grid(duration_s, dt_s)
     if trajectories:
-        text = trajectory_size_message(n_runs, duration_s, dt_s, kind)
+        text = trajectory_size_message(n_runs, duration_s, dt_s, kind, actuators)
         logger.info(text)
-        if trajectory_nbytes(n_runs, duration_s, dt_s, kind) > TRAJECTORY_WARN_BYTES:
+        if trajectory_nbytes(n_runs, duration_s, dt_s, kind, actuators) > TRAJECTORY_WARN_BYTES:
             warnings.warn(f"{text} (the processes and dask backends briefly need about twice "
                           "that); pass trajectories=False to keep only the metrics",
                           EnsembleSizeWarning, stacklevel=2)
-    job = _Job(vehicle=vehicle, kind=kind, inputs=inputs, duration_s=float(duration_s),
+    job = _Job(vehicle=vehicle, kind=kind, actuators=bool(actuators),
+               free_surface=bool(free_surface), inputs=inputs, duration_s=float(duration_s),
                dt_s=float(dt_s), rtol=float(rtol), atol=float(atol), max_step=float(max_step),
                guard=guard, events=event_specs, store=bool(trajectories),
                allow_unphysical=bool(allow_unphysical),
@@ -242,6 +250,7 @@ def simulate_many(
         "max_rate_rads": float(guard.max_rate_rads),
         "events": ", ".join(event_names) or "none",
         "allow_unphysical": int(bool(allow_unphysical)),
+        "actuator_dynamics": int(bool(actuators)), "free_surface": int(bool(free_surface)),
         "inputs_json": json.dumps({name: dataclasses.asdict(s)
                                    for name, s in inputs.schedules.items()}),
         "wall_time_s": wall,

@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import __version__
 from ..core import batch as _batch
+from ..core.layout import N_ACTUATORS
 from ..inputs import InputLimitError, Inputs
 from ..model import STATE_LONG_NAMES, GliderModel
 from ..params import validate_vehicle
@@ -34,15 +35,22 @@ def _output_grid(duration_s: float, dt_s: float) -> np.ndarray:
     return g[g <= t_end * (1 + 1e-12)]
 
 
-def trajectory_nbytes(n_runs: int, duration_s: float, dt_s: float, kind: str) -> int:
+def n_model_states(kind: str, actuators: bool = False) -> int:
+    """States of a model: 12 for ``"6dof"``, 6 for ``"longitudinal"``, plus the five
+    actuators with actuator dynamics."""
+    return (12 if kind == "6dof" else 6) + (N_ACTUATORS if actuators else 0)
+
+
+def trajectory_nbytes(n_runs: int, duration_s: float, dt_s: float, kind: str,
+                      actuators: bool = False) -> int:
     """Bytes of the ``trajectory`` array that ``trajectories=True`` stores.
 
     ``n_runs * n_times * n_states * 8`` with ``n_times = len(arange(0, duration, dt))
-    + 1`` and 12 states for ``"6dof"``, 6 for ``"longitudinal"``; the processes and dask
-    backends briefly hold about twice this while they collect the results.
+    + 1`` and :func:`n_model_states` states; the processes and dask backends briefly hold
+    about twice this while they collect the results.
     """
-    n_states = 12 if kind == "6dof" else 6
-    return int(n_runs) * _output_grid(duration_s, dt_s).size * n_states * 8
+    return int(n_runs) * _output_grid(duration_s, dt_s).size \
+        * n_model_states(kind, actuators) * 8
 
 
 def _size_text(nbytes: float) -> str:
@@ -52,11 +60,12 @@ def _size_text(nbytes: float) -> str:
     return f"{int(nbytes)} B"
 
 
-def trajectory_size_message(n_runs: int, duration_s: float, dt_s: float, kind: str) -> str:
+def trajectory_size_message(n_runs: int, duration_s: float, dt_s: float, kind: str,
+                            actuators: bool = False) -> str:
     """What :func:`simulate_many` reports before storing trajectories."""
     n_times = _output_grid(duration_s, dt_s).size
-    n_states = 12 if kind == "6dof" else 6
-    nbytes = trajectory_nbytes(n_runs, duration_s, dt_s, kind)
+    n_states = n_model_states(kind, actuators)
+    nbytes = trajectory_nbytes(n_runs, duration_s, dt_s, kind, actuators)
     return (f"trajectories=True stores {n_runs} runs x {n_times} times x {n_states} states of "
             f"float64 = {_size_text(nbytes)}")
 
@@ -85,6 +94,8 @@ class _Job:
 
     vehicle: Vehicle
     kind: str
+    actuators: bool
+    free_surface: bool
     inputs: Inputs
     duration_s: float
     dt_s: float
@@ -124,7 +135,8 @@ def _prepare(job: _Job, changes: Mapping[str, float]) -> tuple[GliderModel | Non
         if new:
             return None, "invalid: " + "; ".join(str(f) for f in new)
     try:
-        model = GliderModel(vehicle, job.kind)
+        model = GliderModel(vehicle, job.kind, actuators=job.actuators,
+                            free_surface=job.free_surface)
     except ValueError as exc:
         return None, f"invalid: {exc}"
     try:

@@ -189,7 +189,9 @@ def sweep_from_config(path: str | Path):
     x0, events, solver_kw = None, [], {}
     if scenario is not None:
         try:
-            x0 = initial_state(scenario, GliderModel(vehicle, kind))
+            x0 = initial_state(scenario, GliderModel(vehicle, kind,
+                                                     actuators=scenario.actuators,
+                                                     free_surface=scenario.free_surface))
         except ValueError as exc:
             raise SweepConfigError(f"{where}: {exc}") from None
         if scenario.solver.method != "RK45":
@@ -230,6 +232,8 @@ def sweep_from_config(path: str | Path):
                            client=sweep.get("scheduler"), events=events,
                            trajectories=output.get("trajectories", False),
                            allow_unphysical=allow, chunk_size=sweep.get("chunk_size"),
+                           actuators=bool(scenario and scenario.actuators),
+                           free_surface=bool(scenario and scenario.free_surface),
                            **solver_kw)
     except SweepConfigError:
         raise
