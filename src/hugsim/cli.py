@@ -490,14 +490,16 @@ def _leg_check(entry: dict) -> str:
 def _print_mission(flown, out: Path, written: list[str]) -> None:
     result = flown.result
     s = flown.summary()
-    header = ("leg", "mode", "name", "start-end [s]", "energy [Wh]", "check")
+    header = ("leg", "mode", "name", "start-end [s]", "energy [Wh]", "CoT [J/m]", "check")
     rows = []
     for entry in s["legs"]:
         energy = entry.get("total_energy_J")
+        cot = entry.get("cost_of_transport_J_per_m")
         rows.append((str(entry["leg"]), entry["mode"],
                      flown.mission.legs[entry["leg"] - 1].name or "-",
                      f"{entry['start_s']:.6g}-{entry['end_s']:.6g}",
                      "-" if energy is None else f"{energy / 3600.0:.4g}",
+                     "-" if cot is None else f"{cot:.4g}",
                      _leg_check(entry)))
     widths = [max(len(r[k]) for r in [header, *rows]) for k in range(len(header) - 1)]
     for row in [header, *rows]:
