@@ -216,7 +216,7 @@ written, marked invalid) and 2 for a bad mission file (nothing is written).
 
 A mission file is TOML: name, vehicle (a preset or a vehicle .toml path), model
 (longitudinal or 6dof), sample_s (period of the mission logic and autopilots [s]),
-max_duration_s (safety stop [s]), bottom_depth_m (sea floor [m], optional), an [initial]
+max_duration_s (safety stop [s]), seafloor_depth_m (sea floor [m], optional), an [initial]
 table (depth_m, speed_ms, heading_deg) and [[legs]] flown in order, each with a mode:
   glide      yoyos between top_depth_m and bottom_depth_m at +-glide_angle_deg and
              speed_ms (optional min_altitude_m, duration_s)

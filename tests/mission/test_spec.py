@@ -91,7 +91,7 @@ def test_minimal_mission_round_trips_with_defaults(tmp_path):
     assert mission.model == "longitudinal"
     assert mission.sample_s == 1.0
     assert mission.max_duration_s == 86400.0
-    assert mission.bottom_depth_m is None
+    assert mission.seafloor_depth_m is None
     assert mission.initial == InitialConditions(depth_m=0.0, speed_ms=0.0, heading_deg=0.0)
     assert mission.description == ""
     glide, surface = mission.legs
@@ -109,7 +109,7 @@ def test_every_field_round_trips(tmp_path):
     model = "6dof"
     sample_s = 0.5
     max_duration_s = 3600
-    bottom_depth_m = 80.0
+    seafloor_depth_m = 80.0
     [initial]
     depth_m = 2.0
     speed_ms = 0.1
@@ -144,7 +144,7 @@ def test_every_field_round_trips(tmp_path):
     mission = load_text(tmp_path, text)
     assert mission.name == "full" and mission.description == "all fields"
     assert (mission.model, mission.sample_s, mission.max_duration_s,
-            mission.bottom_depth_m) == ("6dof", 0.5, 3600, 80.0)
+            mission.seafloor_depth_m) == ("6dof", 0.5, 3600, 80.0)
     assert mission.initial == InitialConditions(depth_m=2.0, speed_ms=0.1, heading_deg=45.0)
     assert mission.legs == (
         GlideLeg(yoyos=1, top_depth_m=0, bottom_depth_m=100.0, glide_angle_deg=30,
@@ -262,7 +262,7 @@ def test_unknown_key_in_a_leg(tmp_path):
 
 def test_unknown_top_level_key(tmp_path):
     message = error(tmp_path, HEAD + "duration_s = 100\n" + SURFACE, "unknown key duration_s")
-    for key in ("sample_s", "max_duration_s", "bottom_depth_m", "initial", "legs"):
+    for key in ("sample_s", "max_duration_s", "seafloor_depth_m", "initial", "legs"):
         assert key in message
 
 
@@ -288,7 +288,7 @@ def test_non_finite_top_level(tmp_path):
     error(tmp_path, HEAD + "sample_s = nan\n" + SURFACE, "sample_s = nan", "finite")
 
 
-@pytest.mark.parametrize("key", ["sample_s", "max_duration_s", "bottom_depth_m"])
+@pytest.mark.parametrize("key", ["sample_s", "max_duration_s", "seafloor_depth_m"])
 def test_top_level_must_be_positive(tmp_path, key):
     error(tmp_path, HEAD + f"{key} = 0\n" + SURFACE, f"{key} = 0", "> 0")
 
@@ -314,18 +314,18 @@ def test_bad_mission_name(tmp_path):
 ])
 def test_altitude_condition_needs_the_sea_floor(tmp_path, leg):
     error(tmp_path, HEAD + leg, "leg 1 (", "'deep')", "min_altitude_m = 5.0",
-          "bottom_depth_m")
+          "seafloor_depth_m")
 
 
 def test_glide_below_the_sea_floor(tmp_path):
-    text = HEAD + "bottom_depth_m = 30.0\n" + GLIDE
+    text = HEAD + "seafloor_depth_m = 30.0\n" + GLIDE
     error(tmp_path, text, "leg 1 (glide 'deep')", "bottom_depth_m = 40.0", "sea floor",
           "min_altitude_m")
     load_text(tmp_path, text + "min_altitude_m = 5.0\n")  # inflects on altitude: fine
 
 
 def test_propelled_below_the_sea_floor(tmp_path):
-    text = (HEAD + "bottom_depth_m = 30.0\n" + '[[legs]]\nmode = "propelled"\n'
+    text = (HEAD + "seafloor_depth_m = 30.0\n" + '[[legs]]\nmode = "propelled"\n'
             'depth_m = 35\nspeed_ms = 0.6\nduration_s = 10\n')
     error(tmp_path, text, "leg 1 (propelled)", "depth_m = 35", "sea floor")
 

@@ -79,7 +79,7 @@ class _Leg:
 
     def _altitude_reached(self, z, margin=0.0) -> bool:
         a = getattr(self.leg, "min_altitude_m", None)
-        return a is not None and self.mission.bottom_depth_m - z - margin <= a
+        return a is not None and self.mission.seafloor_depth_m - z - margin <= a
 
     def report(self) -> dict:
         return {}
@@ -118,7 +118,7 @@ class _Glide(_Leg):
     def _bottom(self) -> float:
         limit = self.leg.bottom_depth_m
         if self.leg.min_altitude_m is not None:
-            limit = min(limit, self.mission.bottom_depth_m - self.leg.min_altitude_m)
+            limit = min(limit, self.mission.seafloor_depth_m - self.leg.min_altitude_m)
         return limit
 
     def _travel_while_turning(self, x, zdot, toward) -> float:

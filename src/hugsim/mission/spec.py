@@ -13,7 +13,7 @@ A mission file::
     model = "longitudinal"         # or "6dof"
     sample_s = 1.0                 # controller / mission-logic sample period [s]
     max_duration_s = 86400.0       # safety stop [s]
-    bottom_depth_m = 60.0          # sea-floor depth, needed by any min_altitude_m
+    seafloor_depth_m = 60.0        # sea-floor depth, needed by any min_altitude_m
 
     [initial]
     depth_m = 0.0
@@ -72,7 +72,7 @@ class GlideLeg:
     ``-glide_angle_deg`` and climbs at ``+glide_angle_deg``, at ``speed_ms``.
 
     ``min_altitude_m`` inflects a dive early when the height above the mission's
-    ``bottom_depth_m`` falls below it; ``duration_s`` ends the leg early.
+    ``seafloor_depth_m`` falls below it; ``duration_s`` ends the leg early.
     """
 
     yoyos: int
@@ -90,7 +90,7 @@ class GlideLeg:
 class PropelledLeg:
     """Powered level flight at ``depth_m`` and ``speed_ms`` (and ``heading_deg``, 6-DOF),
     until the first of ``distance_m`` (horizontal, from the leg's start), ``duration_s``
-    and ``min_altitude_m`` (above the mission's ``bottom_depth_m``) is reached."""
+    and ``min_altitude_m`` (above the mission's ``seafloor_depth_m``) is reached."""
 
     depth_m: float
     speed_ms: float
@@ -138,7 +138,7 @@ class Mission:
     model: str = "longitudinal"
     sample_s: float = 1.0
     max_duration_s: float = 86400.0
-    bottom_depth_m: float | None = None
+    seafloor_depth_m: float | None = None
     initial: InitialConditions = InitialConditions()
     source: str = ""
 
@@ -147,7 +147,7 @@ class Mission:
 
 
 _TOP_KEYS = ("name", "description", "vehicle", "model", "sample_s", "max_duration_s",
-             "bottom_depth_m", "initial", "legs")
+             "seafloor_depth_m", "initial", "legs")
 _INITIAL_KEYS = tuple(f.name for f in dataclasses.fields(InitialConditions))
 
 
@@ -247,7 +247,7 @@ def mission_from_dict(data: dict, *, source: str = "") -> Mission:
         raise MissionFileError(f"{where}: no legs: a mission needs at least one [[legs]] table")
     legs = tuple(_leg_from_dict(table, i, where) for i, table in enumerate(legs_data, 1))
     top = {k: data[k] for k in ("description", "model", "sample_s", "max_duration_s",
-                                "bottom_depth_m") if k in data}
+                                "seafloor_depth_m") if k in data}
     mission = Mission(name=name, vehicle=vehicle, legs=legs,
                       initial=InitialConditions(**initial), source=source, **top)
     check_mission(mission)
@@ -322,7 +322,7 @@ def _number(at: str, key: str, value, *, low: float | None = None, strict: bool 
                                f"{low:g}{unit}")
     if below is not None and not value < below:
         raise MissionFileError(f"{at}: {key} = {value!r} must be shallower than the sea floor "
-                               f"(the mission's bottom_depth_m = {below!r})")
+                               f"(the mission's seafloor_depth_m = {below!r})")
 
 
 def check_mission(mission: Mission) -> None:
@@ -346,9 +346,9 @@ def check_mission(mission: Mission) -> None:
     if m.sample_s > m.max_duration_s:
         raise MissionFileError(f"{where}: sample_s = {m.sample_s!r} is longer than "
                                f"max_duration_s = {m.max_duration_s!r}")
-    _number(where, "bottom_depth_m", m.bottom_depth_m, low=0, strict=True, optional=True,
+    _number(where, "seafloor_depth_m", m.seafloor_depth_m, low=0, strict=True, optional=True,
             unit=" [m]")
-    floor = m.bottom_depth_m
+    floor = m.seafloor_depth_m
     init = m.initial
     if not isinstance(init, InitialConditions):
         raise MissionFileError(f"{where}: initial must be an InitialConditions")
@@ -371,7 +371,7 @@ def _check_leg(m: Mission, leg, index: int, where: str) -> None:
     at = f"{where}: {leg_label(leg, index)}"
     if not isinstance(leg.name, str):
         raise MissionFileError(f"{at}: name = {leg.name!r} must be a string")
-    floor = m.bottom_depth_m
+    floor = m.seafloor_depth_m
 
     def positive(key, unit, optional=True):
         _number(at, key, getattr(leg, key), low=0, strict=True, optional=optional, unit=unit)
@@ -381,7 +381,7 @@ def _check_leg(m: Mission, leg, index: int, where: str) -> None:
         if leg.min_altitude_m is not None and floor is None:
             raise MissionFileError(
                 f"{at}: min_altitude_m = {leg.min_altitude_m!r} needs the mission's "
-                "bottom_depth_m (the sea-floor depth the altitude is measured from)")
+                "seafloor_depth_m (the sea-floor depth the altitude is measured from)")
 
     if isinstance(leg, GlideLeg):
         if isinstance(leg.yoyos, bool) or not isinstance(leg.yoyos, int) or leg.yoyos < 1:
@@ -403,12 +403,12 @@ def _check_leg(m: Mission, leg, index: int, where: str) -> None:
         if floor is not None:
             if not leg.top_depth_m < floor:
                 raise MissionFileError(f"{at}: top_depth_m = {leg.top_depth_m!r} must be "
-                                       f"shallower than the sea floor (bottom_depth_m = "
+                                       f"shallower than the sea floor (seafloor_depth_m = "
                                        f"{floor!r} of the mission)")
             if leg.bottom_depth_m >= floor and leg.min_altitude_m is None:
                 raise MissionFileError(
                     f"{at}: bottom_depth_m = {leg.bottom_depth_m!r} is at or below the sea "
-                    f"floor (the mission's bottom_depth_m = {floor!r}): make it shallower "
+                    f"floor (the mission's seafloor_depth_m = {floor!r}): make it shallower "
                     "or set min_altitude_m")
     elif isinstance(leg, PropelledLeg):
         _number(at, "depth_m", leg.depth_m, low=0, below=floor, unit=" [m]")

@@ -185,9 +185,9 @@ def _depth_panel(ax, flown, distance, depth, legs) -> None:
     refs = [ax.axhline(0.0, color="tab:cyan", ls="--", lw=0.8, label="sea surface z = 0",
                        gid="surface")]
     mission = flown.mission
-    if mission.bottom_depth_m is not None:
-        refs.append(ax.axhline(mission.bottom_depth_m, color="saddlebrown", lw=1.6,
-                               label=f"sea floor ({mission.bottom_depth_m:g} m)",
+    if mission.seafloor_depth_m is not None:
+        refs.append(ax.axhline(mission.seafloor_depth_m, color="saddlebrown", lw=1.6,
+                               label=f"sea floor ({mission.seafloor_depth_m:g} m)",
                                gid="sea_floor"))
     drew_limits = False
     for k, a, b in legs:
@@ -218,8 +218,8 @@ def _reference_depths(mission, leg) -> list[float]:
     mode = leg.mode
     if mode == "glide":
         bottom = leg.bottom_depth_m
-        if leg.min_altitude_m is not None and mission.bottom_depth_m is not None:
-            bottom = min(bottom, mission.bottom_depth_m - leg.min_altitude_m)
+        if leg.min_altitude_m is not None and mission.seafloor_depth_m is not None:
+            bottom = min(bottom, mission.seafloor_depth_m - leg.min_altitude_m)
         return [leg.top_depth_m, bottom]
     if mode == "propelled":
         return [leg.depth_m]
