@@ -21,7 +21,6 @@ import csv
 import dataclasses
 import datetime as _dt
 import math
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,6 +30,7 @@ from scipy.optimize import differential_evolution, least_squares
 
 from . import __version__
 from .ensemble import nominal_value, resolve_path, vary_vehicle
+from .files import read_toml
 from .model import STATE_NAMES_6DOF
 from .params import Vehicle, load_vehicle, validate_vehicle
 from .params.write import vehicle_to_toml
@@ -382,10 +382,7 @@ def calibrate(base: Vehicle, free: Sequence[FreeParameter], targets: Sequence[Ta
 def load_config(path: str | Path):
     """(base vehicle, free parameters, targets, options) from a calibration TOML file."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise CalibrationError(f"{path}: not valid TOML: {exc}") from None
+    data = read_toml(path, CalibrationError)
     for key in data:
         if key not in ("calibration", "free", "target"):
             raise CalibrationError(f"{path}: unknown section [{key}] (allowed: calibration, "

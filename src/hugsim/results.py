@@ -17,6 +17,7 @@ import numpy as np
 
 from . import __version__
 from .core import layout as L
+from .core.actuator_dynamics import pump_power_rate_limit
 from .core.kinematics import ned_velocities
 from .model import (
     ACTUATED_INPUT_NAMES,
@@ -152,7 +153,9 @@ class SimResult:
                 rate = np.diff(self.actuator(name)) / dt
                 limit = np.full(dt.size, self.model.params[L.P_ACT_RATE + k])
                 if name == "buoyancy_change":  # pumping out is power-limited too
-                    limit = np.where(rate > 0, np.minimum(limit, _pump_rate_limit(self)), limit)
+                    power = pump_power_rate_limit(np.maximum(self.state("z")[:-1], 0.0),
+                                                  self.model.params)
+                    limit = np.where(rate > 0, np.minimum(limit, power), limit)
                 flags["rate"] = np.abs(rate) >= 0.999 * limit
             entry = {f"{kind}_s": float(np.sum(dt[f])) for kind, f in flags.items()}
             entry["intervals"] = [[float(self.t[a]), float(self.t[b]), kind]
@@ -327,14 +330,6 @@ def _runs(flags: np.ndarray) -> list[tuple[int, int]]:
     that flags[i] covers t[i] to t[i + 1])."""
     edges = np.diff(np.concatenate([[0], flags.astype(np.int8), [0]]))
     return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True))
-
-
-def _pump_rate_limit(result) -> np.ndarray:
-    """The pump's buoyancy-rate limit over each output interval (power-limited at depth)."""
-    p = result.model.params
-    depth = np.maximum(result.state("z")[:-1], 0.0)
-    rho_g = p[L.P_RHO] * p[L.P_G]
-    return p[L.P_PUMP_POWER_RATE] / (rho_g * depth + p[L.P_P_ATM])
 
 
 def _energy_summary(result) -> dict | None:

@@ -9,13 +9,12 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-import tomllib
 import warnings
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from .files import builtin_names, read_toml, resolve_builtin
 from .inputs import FILE_INPUTS, inputs_from_table, schedule_from_spec
 from .model import MODEL_KINDS, GliderModel
 from .params import UnphysicalVehicleWarning, load_vehicle, validate_vehicle
@@ -98,26 +97,13 @@ class Scenario:
 
 def scenario_names() -> list[str]:
     """Names of the built-in scenarios."""
-    folder = resources.files("hugsim").joinpath(_SCENARIO_DIR)
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+    return builtin_names(_SCENARIO_DIR)
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """A built-in scenario by name, or a scenario TOML file."""
-    path = Path(name_or_path)
-    if path.suffix != ".toml" and not path.exists():
-        if str(name_or_path) not in scenario_names():
-            raise ScenarioError(f"unknown scenario {str(name_or_path)!r}: not a file, and not "
-                                f"a built-in (built-ins: {', '.join(scenario_names())})")
-        path = Path(str(resources.files("hugsim").joinpath(
-            f"{_SCENARIO_DIR}/{name_or_path}.toml")))
-    if not path.is_file():
-        raise FileNotFoundError(f"scenario file not found: {path}")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML: {exc}") from None
-    return scenario_from_dict(data, source=str(path))
+    path = resolve_builtin(name_or_path, _SCENARIO_DIR, "scenario", ScenarioError)
+    return scenario_from_dict(read_toml(path, ScenarioError), source=str(path))
 
 
 def _table(data: dict, key: str, where: str) -> dict:

@@ -39,6 +39,13 @@ def actuator_positions(x, n_body, commands, prm, out):
 
 
 @njit(cache=True)
+def pump_power_rate_limit(depth, prm):
+    """d(Delta_B)/dt [N/s] that the pump's power allows at ``depth`` [m] (>= 0; a scalar or
+    an array): rho g eta P / (rho g depth + p_atm)."""
+    return prm[L.P_PUMP_POWER_RATE] / (prm[L.P_RHO] * prm[L.P_G] * depth + prm[L.P_P_ATM])
+
+
+@njit(cache=True)
 def actuator_rates(x, n_body, depth, commands, prm, dx):
     """dx[n_body + k] = the rate of actuator k (see the module docstring)."""
     for k in range(L.N_ACTUATORS):
@@ -47,6 +54,5 @@ def actuator_rates(x, n_body, depth, commands, prm, dx):
         rate = (target - x[n_body + k]) / prm[L.P_ACT_TAU + k]
         up = prm[L.P_ACT_RATE + k]
         if k == 0:  # the pump: power-limited against the ambient pressure
-            rho_g = prm[L.P_RHO] * prm[L.P_G]
-            up = min(up, prm[L.P_PUMP_POWER_RATE] / (rho_g * max(depth, 0.0) + prm[L.P_P_ATM]))
+            up = min(up, pump_power_rate_limit(max(depth, 0.0), prm))
         dx[n_body + k] = min(max(rate, -prm[L.P_ACT_RATE + k]), up)

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import json
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
+from ..files import read_toml
 from ..model import MODEL_KINDS, GliderModel
 from ..simulate import DivergenceGuard, depth_reached, surfaced
 from .common import (
@@ -123,10 +123,7 @@ def sweep_from_config(path: str | Path):
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"sweep config not found: {path}")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise SweepConfigError(f"{path}: not valid TOML: {exc}") from None
+    data = read_toml(path, SweepConfigError)
     where = str(path)
     for key, value in data.items():
         if key not in _CONFIG_SECTIONS:

@@ -23,6 +23,8 @@ import numpy as np
 from ..control.autopilot import DepthAutopilot, HeadingAutopilot, SpeedAutopilot
 from ..control.sampled import HoldStepper
 from ..core import layout as L
+from ..core.actuator_dynamics import pump_power_rate_limit
+from ..core.kinematics import position_rates
 from ..energy import CONSUMERS, energy_budget
 from ..model import ACTUATOR_STATE_NAMES, GliderModel
 from ..results import SimResult
@@ -35,24 +37,20 @@ SPEED_TOLERANCE = 0.05
 
 
 class _State:
-    """Named views of one state vector (body states by name, the depth rate)."""
+    """Named views of one state vector: the depth, its rate, the horizontal position."""
 
     def __init__(self, model: GliderModel):
         names = model.state_names
-        self.iz, self.itheta, self.iu, self.iw = (names.index(s) for s in ("z", "theta", "u",
-                                                                          "w"))
-        six = model.kind == "6dof"
-        self.iphi, self.iv = (names.index("phi"), names.index("v")) if six else (None, None)
-        self.ix, self.iy = names.index("x"), (names.index("y") if six else None)
+        self.iz, self.iu = names.index("z"), names.index("u")
+        # (phi, theta, psi, u, v, w) for eq. 2; states the model lacks are 0
+        self.attitude_velocity = tuple(names.index(s) if s in names else None
+                                       for s in ("phi", "theta", "psi", "u", "v", "w"))
+        self.ix, self.iy = names.index("x"), (names.index("y") if "y" in names else None)
         self.ib = names.index("buoyancy_change_actual") if model.actuators else None
 
     def depth_rate(self, x) -> float:
-        """dz/dt in NED (eq. 2): -u sin(theta) + (v sin(phi) + w cos(phi)) cos(theta)."""
-        th = x[self.itheta]
-        phi = x[self.iphi] if self.iphi is not None else 0.0
-        v = x[self.iv] if self.iv is not None else 0.0
-        return -x[self.iu] * math.sin(th) + (v * math.sin(phi) + x[self.iw] * math.cos(phi)) \
-            * math.cos(th)
+        """dz/dt in NED (eq. 2, ``core.kinematics.position_rates``)."""
+        return position_rates(*(0.0 if i is None else x[i] for i in self.attitude_velocity))[2]
 
     def position(self, x) -> tuple[float, float]:
         return x[self.ix], (x[self.iy] if self.iy is not None else 0.0)
@@ -69,17 +67,6 @@ class _Leg:
 
     def start(self, t, x):
         self.t0 = t
-        self.distance = 0.0
-        self.last_position = self.s.position(x)
-
-    def _advance_odometer(self, x):
-        p = self.s.position(x)
-        self.distance += math.hypot(p[0] - self.last_position[0], p[1] - self.last_position[1])
-        self.last_position = p
-
-    def _altitude_reached(self, z, margin=0.0) -> bool:
-        a = getattr(self.leg, "min_altitude_m", None)
-        return a is not None and self.mission.seafloor_depth_m - z - margin <= a
 
     def report(self) -> dict:
         return {}
@@ -129,9 +116,7 @@ class _Glide(_Leg):
         b = x[self.s.ib]
         rate = p[L.P_ACT_RATE]
         if toward["buoyancy_change"] > b:  # pumping out: power-limited at depth
-            rho_g = p[L.P_RHO] * p[L.P_G]
-            rate = min(rate, p[L.P_PUMP_POWER_RATE]
-                       / (rho_g * max(x[self.s.iz], 0.0) + p[L.P_P_ATM]))
+            rate = min(rate, pump_power_rate_limit(max(x[self.s.iz], 0.0), p))
         return abs(zdot) * (2.0 / 3.0 * abs(b) / rate + p[L.P_ACT_TAU])
 
     def step(self, t, x, dt):
@@ -156,7 +141,7 @@ class _Glide(_Leg):
                     <= top + self.correction["top"]:
                 self.phase, self.turning = "inflection", "top"
         if self.phase == "inflection":
-            climbing = self.turning in ("bottom", "entry-bottom")
+            climbing = self._climbing()
             self.extreme = max(self.extreme, z) if climbing else min(self.extreme, z)
             if climbing and zdot < 0:  # turned round: rising
                 if self.turning == "bottom":
@@ -168,9 +153,12 @@ class _Glide(_Leg):
                     self._record("top", top)
                     self.yoyos_done += self.dives > self.yoyos_done
                 self.phase, self.extreme = "descent", z
-        climbing = self.phase == "ascent" or self.turning in ("bottom", "entry-bottom") \
-            and self.phase == "inflection"
-        return (self.climb if climbing else self.dive), self.phase, False
+        return (self.climb if self._climbing() else self.dive), self.phase, False
+
+    def _climbing(self) -> bool:
+        """Whether the climb set point is commanded: ascending, or turning up."""
+        return self.phase == "ascent" or (self.phase == "inflection"
+                                          and self.turning in ("bottom", "entry-bottom"))
 
     def _record(self, kind, limit):
         self.extremes.append((kind, limit, float(self.extreme)))
@@ -199,16 +187,21 @@ class _Propelled(_Leg):
 
     def start(self, t, x):
         super().start(t, x)
+        self.distance = 0.0
+        self.last_position = self.s.position(x)
         for ap in (self.depth, self.speed, self.heading):
             if ap is not None:
                 ap.reset()
 
     def step(self, t, x, dt):
-        self._advance_odometer(x)
-        leg = self.leg
+        p = self.s.position(x)  # the odometer: horizontal track since the leg's start
+        self.distance += math.hypot(p[0] - self.last_position[0], p[1] - self.last_position[1])
+        self.last_position = p
+        leg, z = self.leg, x[self.s.iz]
         done = (leg.distance_m is not None and self.distance >= leg.distance_m) or \
             (leg.duration_s is not None and t - self.t0 >= leg.duration_s) or \
-            self._altitude_reached(x[self.s.iz])
+            (leg.min_altitude_m is not None
+             and self.mission.seafloor_depth_m - z <= leg.min_altitude_m)
         commands = dict(self.base)
         commands.update(self.depth.command(leg.depth_m, x, dt))
         commands.update(self.speed.command(leg.speed_ms, x, dt))
@@ -339,7 +332,6 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
     t, status, message = 0.0, "completed", "completed"
     for k, leg in enumerate(legs):
         leg.start(t, x)
-        leg.t_start = t
         while True:
             commands, phase, done = leg.step(t, x, dt)
             if done:
@@ -398,7 +390,7 @@ def _leg_reports(legs, plan, result, leg_arr) -> list[dict]:
             break
         rows = np.flatnonzero(leg_arr == k + 1)
         entry = {"leg": k + 1, "label": lp.label, "mode": lp.leg.mode,
-                 "start_s": leg.t_start, "end_s": leg.t_end}
+                 "start_s": leg.t0, "end_s": leg.t_end}
         if budget is not None and rows.size:
             a, b = rows[0], min(rows[-1] + 1, result.t.size - 1)
             entry["energy_J"] = {c: float(budget.cumulative[c][b] - budget.cumulative[c][a])

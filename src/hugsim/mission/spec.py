@@ -38,12 +38,11 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from ..files import builtin_dir, builtin_names, read_toml, resolve_builtin
 from ..model import MODEL_KINDS
 from ..params import preset_names
 
@@ -161,30 +160,15 @@ def _required_keys(mode: str) -> tuple[str, ...]:
                  if f.init and f.default is dataclasses.MISSING)
 
 
-def _builtin_dir() -> Path:
-    return Path(str(resources.files("hugsim").joinpath(_MISSION_DIR)))
-
-
 def mission_names() -> list[str]:
     """Names of the built-in missions."""
-    folder = resources.files("hugsim").joinpath(_MISSION_DIR)
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+    return builtin_names(_MISSION_DIR)
 
 
 def load_mission(name_or_path: str | Path) -> Mission:
     """A built-in mission by name, or a mission TOML file."""
-    path = Path(name_or_path)
-    if path.suffix != ".toml" and not path.exists():
-        if str(name_or_path) not in mission_names():
-            raise MissionFileError(f"unknown mission {str(name_or_path)!r}: not a file, and not "
-                                   f"a built-in (built-ins: {', '.join(mission_names())})")
-        path = _builtin_dir() / f"{name_or_path}.toml"
-    if not path.is_file():
-        raise FileNotFoundError(f"mission file not found: {path}")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise MissionFileError(f"{file_label(str(path))}: not valid TOML: {exc}") from None
+    path = resolve_builtin(name_or_path, _MISSION_DIR, "mission", MissionFileError)
+    data = read_toml(path, MissionFileError, label=file_label(str(path)))
     return mission_from_dict(data, source=str(path))
 
 
@@ -194,7 +178,7 @@ def file_label(source: str) -> str:
         return "<mission>"
     path = Path(source)
     try:
-        builtin = path.parent.resolve() == _builtin_dir().resolve()
+        builtin = path.parent.resolve() == builtin_dir(_MISSION_DIR).resolve()
     except OSError:
         builtin = False
     return path.name if builtin else source

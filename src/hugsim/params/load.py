@@ -9,11 +9,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 import warnings
-from importlib import resources
 from pathlib import Path
 
+from ..files import builtin_names, read_toml, resolve_builtin
 from .errors import UnphysicalVehicleError, UnphysicalVehicleWarning, VehicleFileError
 from .validate import validate_vehicle
 from .vehicle import (
@@ -88,23 +87,13 @@ _OPTIONAL_SECTIONS = ("stern_thruster", "bow_thruster", "equations", "added_mass
 
 def preset_names() -> list[str]:
     """Names of the built-in vehicle presets."""
-    folder = resources.files("hugsim").joinpath(_VEHICLE_DIR)
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+    return builtin_names(_VEHICLE_DIR)
 
 
 def resolve_vehicle_path(name_or_path: str | Path) -> Path:
     """A preset name or a path to a TOML file -> the file's path."""
-    path = Path(name_or_path)
-    if path.suffix == ".toml" or path.exists():
-        if not path.is_file():
-            raise FileNotFoundError(f"vehicle file not found: {path}")
-        return path
-    names = preset_names()
-    if str(name_or_path) not in names:
-        raise VehicleFileError(
-            f"unknown vehicle {str(name_or_path)!r}: not a file, and not a preset "
-            f"(presets: {', '.join(names)})")
-    return Path(str(resources.files("hugsim").joinpath(f"{_VEHICLE_DIR}/{name_or_path}.toml")))
+    return resolve_builtin(name_or_path, _VEHICLE_DIR, "vehicle", VehicleFileError,
+                           builtin_word="preset")
 
 
 def load_vehicle(name_or_path: str | Path, *, allow_unphysical: bool = False) -> Vehicle:
@@ -120,10 +109,7 @@ def load_vehicle(name_or_path: str | Path, *, allow_unphysical: bool = False) ->
         Without it such a vehicle raises :class:`UnphysicalVehicleError`.
     """
     path = resolve_vehicle_path(name_or_path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise VehicleFileError(f"{path}: not valid TOML: {exc}") from None
+    data = read_toml(path, VehicleFileError)
     vehicle = vehicle_from_dict(data, source=str(path))
     findings = validate_vehicle(vehicle)
     if findings:
