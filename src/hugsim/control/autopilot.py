@@ -22,7 +22,7 @@ The default gains were tuned on ``hug-consistent`` (docs/control.md, "Autopilots
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import KW_ONLY, dataclass, field
 from typing import TYPE_CHECKING
 
 from .pid import PID
@@ -71,13 +71,6 @@ def _check_gains(owner: str, **values: float) -> None:
                              "are magnitudes: the autopilot applies the plant's sign itself)")
 
 
-def _tune(ap, owner: str, defaults) -> None:
-    """Fill the gains left None with the tuned defaults, and check them."""
-    ap.kp, ap.ki, ap.kd, ap.derivative_tau_s = _fill(
-        (ap.kp, ap.ki, ap.kd, ap.derivative_tau_s), defaults)
-    _check_gains(owner, kp=ap.kp, ki=ap.ki, kd=ap.kd, derivative_tau_s=ap.derivative_tau_s)
-
-
 def _state_index(model, name: str, owner: str) -> int:
     if name not in model.state_names:
         raise ValueError(f"{owner} needs the state {name!r}, which the {model.kind} model "
@@ -113,7 +106,44 @@ def _fill(values, defaults):
 
 
 @dataclass
-class PitchAutopilot:
+class _Loop:
+    """What every autopilot has: the model, PID gains as magnitudes (None: the tuned
+    default), the bias (feedforward), and, set up by :meth:`_setup`, the signed PID, the
+    output limits and the index of the measured state."""
+
+    model: GliderModel = field(repr=False, compare=False)
+    _: KW_ONLY
+    kp: float | None = None
+    ki: float | None = None
+    kd: float | None = None
+    derivative_tau_s: float | None = None
+    bias: float = 0.0
+    pid: PID = field(init=False)
+    limits: tuple[float, float] = field(init=False)
+    index: int = field(init=False)  # of the measured state in model.state_names
+
+    def _setup(self, defaults, state: str, limits, sign: float, what: str) -> None:
+        """Fill and check the gains, find the state, check the bias, build the PID whose
+        gains carry the plant's ``sign``; ``what`` names the output in errors."""
+        owner = type(self).__name__
+        self.kp, self.ki, self.kd, self.derivative_tau_s = _fill(
+            (self.kp, self.ki, self.kd, self.derivative_tau_s), defaults)
+        _check_gains(owner, kp=self.kp, ki=self.ki, kd=self.kd,
+                     derivative_tau_s=self.derivative_tau_s)
+        self.index = _state_index(self.model, state, owner)
+        self.limits = limits
+        if not limits[0] <= self.bias <= limits[1]:
+            raise ValueError(f"{owner}: bias = {self.bias} is outside the {what} limits "
+                             f"{limits}")
+        self.pid = _signed_pid(sign, self.kp, self.ki, self.kd, self.derivative_tau_s,
+                               self.bias, *limits)
+
+    def reset(self) -> None:
+        self.pid.reset()
+
+
+@dataclass
+class PitchAutopilot(_Loop):
     """PID on the pitch angle theta [rad] -> ``mass_shift`` [m] or ``elevator`` [rad].
 
     ``bias`` is the actuator's trim value (feedforward). Gains left ``None`` take the tuned
@@ -121,30 +151,15 @@ class PitchAutopilot:
     :meth:`for_operating_point` at other speeds).
     """
 
-    model: GliderModel = field(repr=False, compare=False)
     actuator: str = "mass_shift"
-    kp: float | None = None
-    ki: float | None = None
-    kd: float | None = None
-    derivative_tau_s: float | None = None
-    bias: float = 0.0
-    pid: PID = field(init=False)
-    theta_index: int = field(init=False)
-    limits: tuple[float, float] = field(init=False)
 
     def __post_init__(self):
         if self.actuator not in PITCH_ACTUATORS:
             raise ValueError(f"PitchAutopilot: actuator = {self.actuator!r} is not one of "
                              f"{', '.join(PITCH_ACTUATORS)}")
-        _tune(self, "PitchAutopilot", _PITCH_GAINS[self.actuator])
-        self.theta_index = _state_index(self.model, "theta", "PitchAutopilot")
-        self.limits = _limits(self.model, self.actuator)
-        if not self.limits[0] <= self.bias <= self.limits[1]:
-            raise ValueError(f"PitchAutopilot: bias = {self.bias} is outside the "
-                             f"{self.actuator} limits {self.limits}")
         # both actuators pitch the nose down when positive: negative signed gains
-        self.pid = _signed_pid(-1.0, self.kp, self.ki, self.kd, self.derivative_tau_s,
-                               self.bias, *self.limits)
+        self._setup(_PITCH_GAINS[self.actuator], "theta", _limits(self.model, self.actuator),
+                    -1.0, self.actuator)
 
     @classmethod
     def for_operating_point(cls, op, actuator: str = "elevator", **gains) -> PitchAutopilot:
@@ -160,17 +175,14 @@ class PitchAutopilot:
         args = dict(kp=kp, ki=ki, kd=kd, derivative_tau_s=tau) | gains
         return cls(op.model, actuator, bias=op.input(actuator), **args)
 
-    def reset(self) -> None:
-        self.pid.reset()
-
     def command(self, reference: float, x, dt: float) -> dict[str, float]:
         """The actuator command for pitch ``reference`` [rad] at state ``x``."""
-        return {self.actuator: _clip(self.pid.update(reference, x[self.theta_index], dt),
+        return {self.actuator: _clip(self.pid.update(reference, x[self.index], dt),
                                      self.limits)}
 
 
 @dataclass
-class DepthAutopilot:
+class DepthAutopilot(_Loop):
     """Depth z [m, positive down] by a cascade or by buoyancy.
 
     ``actuator = "elevator"`` (propelled flight) or ``"mass_shift"``: an outer PID on z gives
@@ -183,47 +195,32 @@ class DepthAutopilot:
     actuator)``); :meth:`for_operating_point` scales both to the trim speed.
     """
 
-    model: GliderModel = field(repr=False, compare=False)
     actuator: str = "elevator"
-    kp: float | None = None
-    ki: float | None = None
-    kd: float | None = None
-    derivative_tau_s: float | None = None
-    bias: float = 0.0
     max_pitch_deg: float = 20.0
     pitch: PitchAutopilot | None = None
-    pid: PID = field(init=False)
-    z_index: int = field(init=False)
-    limits: tuple[float, float] = field(init=False)
 
     def __post_init__(self):
         if self.actuator not in DEPTH_ACTUATORS:
             raise ValueError(f"DepthAutopilot: actuator = {self.actuator!r} is not one of "
                              f"{', '.join(DEPTH_ACTUATORS)}")
-        _tune(self, "DepthAutopilot", _DEPTH_GAINS[self.actuator])
-        self.z_index = _state_index(self.model, "z", "DepthAutopilot")
         if self.actuator == "buoyancy_change":
             if self.pitch is not None:
                 raise ValueError("DepthAutopilot: pitch must be None for actuator = "
                                  "'buoyancy_change' (no inner pitch loop)")
-            self.limits = _limits(self.model, self.actuator)
+            limits, what = _limits(self.model, self.actuator), self.actuator
         else:
             if not 0 < self.max_pitch_deg < 90:
                 raise ValueError(f"DepthAutopilot: max_pitch_deg = {self.max_pitch_deg} must "
                                  "be in (0, 90)")
             m = math.radians(self.max_pitch_deg)
-            self.limits = (-m, m)
+            limits, what = (-m, m), "pitch-reference"
             if self.pitch is None:
                 self.pitch = PitchAutopilot(self.model, self.actuator)
             elif self.pitch.actuator != self.actuator:
                 raise ValueError(f"DepthAutopilot: pitch.actuator = {self.pitch.actuator!r} "
                                  f"differs from actuator = {self.actuator!r}")
-        if not self.limits[0] <= self.bias <= self.limits[1]:
-            raise ValueError(f"DepthAutopilot: bias = {self.bias} is outside the limits "
-                             f"{self.limits} of the outer loop's output")
         # deeper (z_ref > z) needs the nose down, or less buoyancy: negative signed gains
-        self.pid = _signed_pid(-1.0, self.kp, self.ki, self.kd, self.derivative_tau_s,
-                               self.bias, *self.limits)
+        self._setup(_DEPTH_GAINS[self.actuator], "z", limits, -1.0, what)
 
     @classmethod
     def for_operating_point(cls, op, actuator: str = "elevator", *,
@@ -246,13 +243,13 @@ class DepthAutopilot:
                    pitch=PitchAutopilot.for_operating_point(op, actuator), **args)
 
     def reset(self) -> None:
-        self.pid.reset()
+        super().reset()
         if self.pitch is not None:
             self.pitch.reset()
 
     def pitch_reference(self, reference: float, x, dt: float) -> float:
         """One sample of the outer loop alone: the clipped pitch reference [rad]."""
-        return _clip(self.pid.update(reference, x[self.z_index], dt), self.limits)
+        return _clip(self.pid.update(reference, x[self.index], dt), self.limits)
 
     def command(self, reference: float, x, dt: float) -> dict[str, float]:
         """The actuator command for depth ``reference`` [m, positive down] at state ``x``."""
@@ -263,34 +260,17 @@ class DepthAutopilot:
 
 
 @dataclass
-class SpeedAutopilot:
+class SpeedAutopilot(_Loop):
     """PID on the surge speed u [m/s] (the body x velocity, not the total speed) ->
     ``thrust`` fraction (0..1); ``bias`` the trim thrust. Gains left ``None`` take the tuned
     defaults."""
 
-    model: GliderModel = field(repr=False, compare=False)
-    kp: float | None = None
-    ki: float | None = None
-    kd: float | None = None
-    derivative_tau_s: float | None = None
-    bias: float = 0.0
-    pid: PID = field(init=False)
-    u_index: int = field(init=False)
-    limits: tuple[float, float] = field(init=False)
-
     def __post_init__(self):
-        _tune(self, "SpeedAutopilot", _SPEED_GAINS)
         max_thrust = self.model.vehicle.thruster.max_thrust_N
         if not max_thrust > 0:
             raise ValueError(f"SpeedAutopilot: vehicle {self.model.vehicle.name!r} has no "
                              f"thruster (thruster.max_thrust_N = {max_thrust})")
-        self.u_index = _state_index(self.model, "u", "SpeedAutopilot")
-        self.limits = _limits(self.model, "thrust")
-        if not self.limits[0] <= self.bias <= self.limits[1]:
-            raise ValueError(f"SpeedAutopilot: bias = {self.bias} is outside the thrust "
-                             f"limits {self.limits}")
-        self.pid = _signed_pid(1.0, self.kp, self.ki, self.kd, self.derivative_tau_s,
-                               self.bias, *self.limits)
+        self._setup(_SPEED_GAINS, "u", _limits(self.model, "thrust"), 1.0, "thrust")
 
     @classmethod
     def for_operating_point(cls, op, **gains) -> SpeedAutopilot:
@@ -299,16 +279,13 @@ class SpeedAutopilot:
         args = dict(kp=kp, ki=ki, kd=kd, derivative_tau_s=tau) | gains
         return cls(op.model, bias=op.input("thrust"), **args)
 
-    def reset(self) -> None:
-        self.pid.reset()
-
     def command(self, reference: float, x, dt: float) -> dict[str, float]:
         """The thrust command for surge speed ``reference`` [m/s] at state ``x``."""
-        return {"thrust": _clip(self.pid.update(reference, x[self.u_index], dt), self.limits)}
+        return {"thrust": _clip(self.pid.update(reference, x[self.index], dt), self.limits)}
 
 
 @dataclass
-class HeadingAutopilot:
+class HeadingAutopilot(_Loop):
     """PID on the heading error wrapped to (-pi, pi] -> ``rudder`` [rad]; 6-DOF model only.
 
     The error is always the short way round (from +170 deg to -170 deg is +20 deg), and the
@@ -317,29 +294,12 @@ class HeadingAutopilot:
     tuned defaults (at :data:`TUNING_SPEED_MS`).
     """
 
-    model: GliderModel = field(repr=False, compare=False)
-    kp: float | None = None
-    ki: float | None = None
-    kd: float | None = None
-    derivative_tau_s: float | None = None
-    bias: float = 0.0
-    pid: PID = field(init=False)
-    psi_index: int = field(init=False)
-    limits: tuple[float, float] = field(init=False)
-
     def __post_init__(self):
         if self.model.kind != "6dof":
             raise ValueError(f"HeadingAutopilot needs the 6-DOF model (model = '6dof'); the "
                              f"{self.model.kind!r} model has no heading psi and no rudder")
-        _tune(self, "HeadingAutopilot", _HEADING_GAINS)
-        self.psi_index = _state_index(self.model, "psi", "HeadingAutopilot")
-        self.limits = _limits(self.model, "rudder")
-        if not self.limits[0] <= self.bias <= self.limits[1]:
-            raise ValueError(f"HeadingAutopilot: bias = {self.bias} is outside the rudder "
-                             f"limits {self.limits}")
         # a positive rudder turns the nose to port (psi decreasing): negative signed gains
-        self.pid = _signed_pid(-1.0, self.kp, self.ki, self.kd, self.derivative_tau_s,
-                               self.bias, *self.limits)
+        self._setup(_HEADING_GAINS, "psi", _limits(self.model, "rudder"), -1.0, "rudder")
 
     @classmethod
     def for_operating_point(cls, op, **gains) -> HeadingAutopilot:
@@ -350,12 +310,9 @@ class HeadingAutopilot:
         args = dict(kp=kp * s, ki=ki * s, kd=kd * s, derivative_tau_s=tau) | gains
         return cls(op.model, bias=op.input("rudder"), **args)
 
-    def reset(self) -> None:
-        self.pid.reset()
-
     def command(self, reference: float, x, dt: float) -> dict[str, float]:
         """The rudder command for heading ``reference`` [rad] at state ``x``."""
-        psi = float(x[self.psi_index])
+        psi = float(x[self.index])
         last = self.pid.last_measurement
         measured = psi if last is None else last + wrap_angle(psi - last)  # continuous
         setpoint = measured + wrap_angle(reference - psi)  # error the short way round
