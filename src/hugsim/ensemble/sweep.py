@@ -10,26 +10,8 @@ import numpy as np
 from ..files import read_toml
 from ..model import MODEL_KINDS, GliderModel
 from ..simulate import DivergenceGuard, depth_reached, surfaced
-from .common import (
-    AUTO_PROGRESS_RUNS,
-    BACKENDS,
-    DISTRIBUTIONS,
-    REASONS,
-    RUN_STATUSES,
-    TRAJECTORY_WARN_BYTES,
-    EnsembleSizeWarning,
-    SweepConfigError,
-)
-from .paths import (
-    ParameterPath,
-    nominal_value,
-    parameter_paths,
-    resolve_path,
-    scale_vehicle,
-    vary_vehicle,
-)
+from .common import BACKENDS, SweepConfigError
 from .runner import simulate_many
-from .runs import trajectory_nbytes, trajectory_size_message
 from .sampling import grid, sample
 
 # ---------------------------------------------------------------------------------------
@@ -283,10 +265,4 @@ def run_sweep_cli(config_path: str | Path, output_path: str | Path) -> str:
     return _summary_text(ds, output_path)
 
 
-__all__ = [
-    "AUTO_PROGRESS_RUNS", "BACKENDS", "DISTRIBUTIONS", "REASONS", "RUN_STATUSES",
-    "TRAJECTORY_WARN_BYTES", "EnsembleSizeWarning", "ParameterPath", "SweepConfigError",
-    "grid", "nominal_value", "parameter_paths", "resolve_path", "run_sweep_cli", "sample",
-    "scale_vehicle", "simulate_many", "sweep_from_config", "trajectory_nbytes",
-    "trajectory_size_message", "vary_vehicle",
-]
+__all__ = ["run_sweep_cli", "sweep_from_config"]
