@@ -12,7 +12,6 @@ import math
 import numpy as np
 
 from .core import integrate as I
-from .core.rhs import KIND_6DOF, KIND_LONGITUDINAL
 from .results import SimResult
 from .simulate import guard_message
 
@@ -33,7 +32,7 @@ def simulate_compiled(model, inputs, y0, cuts, grid, events, rtol, atol, max_ste
             depth = float(value)
         else:
             surface = True
-    kind = KIND_6DOF if model.kind == "6dof" else KIND_LONGITUDINAL
+    kind = model.kernel_kind
     out = np.full((grid.size, model.n_states), np.nan)
     y0 = np.asarray(y0, dtype=float)
     if method == "RK4":

@@ -168,7 +168,8 @@ class GliderModel:
         if free_surface:
             self.params[L.P_SURFACE_HEIGHT] = vehicle.diameter_m
         self.work = np.zeros(L.N_WORK)
-        self._kind_code = KIND_6DOF if kind == "6dof" else KIND_LONGITUDINAL
+        # the kernels' model code (core.rhs.KIND_6DOF or KIND_LONGITUDINAL)
+        self.kernel_kind = KIND_6DOF if kind == "6dof" else KIND_LONGITUDINAL
         index = L.LONG_TO_6DOF if kind == "longitudinal" else tuple(range(L.N_STATES_6DOF))
         self.state_index = index
         self.state_names = tuple(STATE_NAMES_6DOF[i] for i in index)
@@ -197,7 +198,7 @@ class GliderModel:
             raise ValueError(f"dynamics needs x of shape ({self.n_states},) and u of shape "
                              f"({self.n_inputs},), got {x.shape} and {u.shape}")
         dx = np.empty(self.n_states)
-        if model_rhs(self._kind_code, x, u, self.params, self.work, dx) == STATUS_SINGULAR:
+        if model_rhs(self.kernel_kind, x, u, self.params, self.work, dx) == STATUS_SINGULAR:
             raise FloatingPointError("mass matrix M_RB + M_A is singular")
         return dx
 

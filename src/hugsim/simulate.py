@@ -20,8 +20,6 @@ import numpy as np
 
 from .core.layout import N_INPUTS
 from .core.rhs import (
-    KIND_6DOF,
-    KIND_LONGITUDINAL,
     STATUS_NONFINITE,
     STATUS_OK,
     model_rhs,
@@ -219,7 +217,7 @@ def schedule_cuts(inputs, duration_s: float) -> np.ndarray:
 
 def _rhs(model: GliderModel, inputs):
     """The solver's f(t, x), the hold-time cell, and the recorder of the inputs."""
-    kind = KIND_6DOF if model.kind == "6dof" else KIND_LONGITUDINAL
+    kind = model.kernel_kind
     prm, work = model.params, np.zeros_like(model.work)
     ubuf = np.zeros(N_INPUTS)
     hold = np.zeros(1)

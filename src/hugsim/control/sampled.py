@@ -17,7 +17,6 @@ import numpy as np
 from ..compiled import _TABLEAU, run_outcome
 from ..core import integrate as I
 from ..core.layout import N_INPUTS
-from ..core.rhs import KIND_6DOF, KIND_LONGITUDINAL
 from ..inputs import Inputs
 from ..simulate import DivergenceGuard, simulate
 
@@ -36,7 +35,6 @@ class HoldStepper:
         self.backend = backend
         self.guard = guard or DivergenceGuard()
         self.rtol, self.atol = rtol, atol
-        self._kind = KIND_6DOF if model.kind == "6dof" else KIND_LONGITUDINAL
         limits = model.input_limits()
         self._lo = np.array([limits[k][0] for k in model.input_names]) - 1e-12
         self._hi = np.array([limits[k][1] for k in model.input_names]) + 1e-12
@@ -69,9 +67,10 @@ class HoldStepper:
         span = np.array([0.0, hold_s])
         A, B, C, E, P = _TABLEAU
         (status, why, _, n_out, t_final, y_final, t_event, _, _, _,
-         y_bad) = I.integrate_dp54(self._kind, x, span, span, self._times, u, self._offsets,
-                                   self._modes, self.model.params, self.rtol, self.atol,
-                                   1e300, self.guard.max_speed_ms, self.guard.max_rate_rads,
+         y_bad) = I.integrate_dp54(self.model.kernel_kind, x, span, span, self._times, u,
+                                   self._offsets, self._modes, self.model.params, self.rtol,
+                                   self.atol, 1e300, self.guard.max_speed_ms,
+                                   self.guard.max_rate_rads,
                                    math.nan, False, A, B, C, E, P, self._out)
         if status != I.RUN_COMPLETED:
             _, message = run_outcome(status, why, n_out, t + t_final, t + t_event, y_bad,
