@@ -64,6 +64,7 @@ class _Leg:
         self.plan, self.leg, self.model, self.mission = plan, plan.leg, model, mission
         self.s = _State(model)
         self.t0 = 0.0
+        self.t_end: float | None = None  # set when the leg has been flown
 
     def start(self, t, x):
         self.t0 = t
@@ -386,7 +387,7 @@ def _leg_reports(legs, plan, result, leg_arr) -> list[dict]:
     track = result.outputs()["horizontal_distance"]
     out = []
     for k, (leg, lp) in enumerate(zip(legs, plan.legs, strict=True)):
-        if not hasattr(leg, "t_end"):
+        if leg.t_end is None:  # the run stopped before this leg
             break
         rows = np.flatnonzero(leg_arr == k + 1)
         entry = {"leg": k + 1, "label": lp.label, "mode": lp.leg.mode,
