@@ -13,7 +13,7 @@ from math import cos, inf, isfinite, sqrt
 import numpy as np
 from numba import njit
 
-from .layout import N_WORK
+from .layout import N_INPUTS, N_WORK
 from .rhs import KIND_6DOF, STATUS_OK, scheduled_rhs
 
 # The Dormand-Prince 5(4) tableau (Dormand and Prince 1980) with the error weights E = b - b*
@@ -159,7 +159,7 @@ def integrate_dp54(kind, y0, cuts, grid, times, values, offsets, modes, prm, rto
     """
     n = y0.shape[0]
     work = np.zeros(N_WORK)
-    inputs = np.zeros(7)
+    inputs = np.zeros(N_INPUTS)
     K = np.zeros((7, n))
     y = y0.copy()
     y_new = np.empty(n)
@@ -300,7 +300,7 @@ def integrate_rk4(kind, y0, cuts, grid, times, values, offsets, modes, prm, step
     """
     n = y0.shape[0]
     work = np.zeros(N_WORK)
-    inputs = np.zeros(7)
+    inputs = np.zeros(N_INPUTS)
     k = np.zeros((4, n))
     y = y0.copy()
     y_new = np.empty(n)
