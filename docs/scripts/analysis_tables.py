@@ -7,6 +7,8 @@ Run:  python docs/scripts/analysis_tables.py      (a few seconds)
 2. Physical estimates of the modes of hug-consistent in level flight at 0.79 m/s, and the
    source of the small roll damping.
 3. The python-control adapters: to_statespace() and to_nlsys() against linearize().
+4. The linear range (how small a step is small) at several trims, and with the q|q| pitch
+   damping scaled or removed.
 Units: SI and radians inside, degrees in the printout, named so.
 """
 
@@ -20,7 +22,10 @@ import numpy as np
 import hugsim
 from hugsim.analysis import (
     TrimError,
+    compare_step,
     find_operating_point,
+    format_linear_ranges,
+    linear_range,
     linearize,
     shallowest_glide,
     trim_glide,
@@ -176,8 +181,47 @@ def control_adapters():
           f"{drift:.2g}")
 
 
+def _ranges(op):
+    names = [n for n, (lo, hi) in op.model.input_limits().items() if hi > lo]
+    return format_linear_ranges([linear_range(op, n) for n in names])
+
+
+def linear_ranges():
+    print("\n== 4. linear range (within 2 % over 200 s)")
+    vehicle = hugsim.load_vehicle("hug-consistent")
+    model = hugsim.GliderModel(vehicle, "longitudinal")
+    for label, op in (("level flight 0.79 m/s", trim_level_flight(model, 0.79)),
+                      ("level flight 0.5 m/s", trim_level_flight(model, 0.5)),
+                      ("glide -30 deg, 0.2 m/s", trim_glide(model, -30.0, 0.2))):
+        print(f"  hug-consistent, {label}:\n{_ranges(op)}")
+    graver_model = hugsim.GliderModel(hugsim.load_vehicle("graver2005-slocum"), "longitudinal")
+    print(f"  graver2005-slocum, glide -25 deg, 0.3 m/s:\n"
+          f"{_ranges(trim_glide(graver_model, -25.0, 0.3))}")
+    op = trim_level_flight(model, 0.79)
+    travel = np.ptp(model.input_limits()["elevator"])
+    step = compare_step(op, "elevator", 0.001 * travel).mismatch()
+    print("  elevator step of 0.1 % of the travel, mismatch per state [%]: "
+          + ", ".join(f"{k} {100 * v:.3g}" for k, v in step.items()))
+    k = model.state_names.index("q")
+    peak_q = np.max(np.abs(compare_step(op, "elevator", 0.01 * travel).nonlinear[:, k]))
+    d = vehicle.damping.coefficients
+    m_uq, m_qq = d["M_uq"] * 0.79, d["M_qq"]
+    print(f"  elevator step of 1 %: peak pitch rate {math.degrees(peak_q):.3f} deg/s; there "
+          f"|M_qq q| = {abs(m_qq * peak_q):.3f} against |M_uq| |u| = {abs(m_uq):.3f} N m s "
+          f"({abs(m_qq * peak_q / m_uq):.0%})")
+    for m_qq_new in (-63.0, 0.0):
+        c = dict(d, M_qq=m_qq_new)
+        v2 = dataclasses.replace(vehicle, damping=dataclasses.replace(vehicle.damping,
+                                                                      coefficients=c))
+        op2 = trim_level_flight(hugsim.GliderModel(v2, "longitudinal"), 0.79)
+        f = linear_range(op2, "elevator").fractions
+        print(f"  M_qq = {m_qq_new:g}: elevator range theta {100 * f['theta']:.2g} %, "
+              f"w {100 * f['w']:.2g} %, q {100 * f['q']:.2g} %")
+
+
 if __name__ == "__main__":
     graver()
     thrust_assisted()
     mode_estimates()
     control_adapters()
+    linear_ranges()

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import re
 import shutil
 import sys
@@ -155,6 +156,15 @@ def _parser() -> argparse.ArgumentParser:
                      help="accept a physically inconsistent vehicle")
     lin.add_argument("--save", type=Path, metavar="FILE",
                      help="write A, B, C, D with names and units (.npz, .json or .mat)")
+    lin.add_argument("--validity", action="store_true",
+                     help="also print the linear range: for each input, the largest step "
+                          "(%% of its travel) for which the linear and nonlinear step "
+                          "responses of each state agree (simulates the nonlinear model)")
+    lin.add_argument("--validity-tolerance", type=float, default=2.0, metavar="PCT",
+                     help="agreement for --validity: max |y_lin - y_nl| / max |y_nl| in %% "
+                          "(default 2)")
+    lin.add_argument("--validity-horizon", type=float, default=200.0, metavar="S",
+                     help="length of the step responses for --validity [s] (default 200)")
     for flag, meta, what in (("--buoyancy", "N", "buoyancy change [N]"),
                              ("--mass-shift", "M", "moving-mass shift [m]"),
                              ("--thrust", "FRACTION", "thrust fraction"),
@@ -661,6 +671,11 @@ def _linearize_command(args) -> int:
     if args.save is not None and args.save.suffix not in (".npz", ".json", ".mat"):
         raise ValueError(f"--save {args.save}: unknown matrix file type {args.save.suffix!r} "
                          "(use .npz, .json or .mat)")
+    if not 0 < args.validity_tolerance < 100:
+        raise ValueError(f"--validity-tolerance {args.validity_tolerance:g}: must be a "
+                         "percentage in (0, 100)")
+    if not (math.isfinite(args.validity_horizon) and args.validity_horizon >= 1):
+        raise ValueError(f"--validity-horizon {args.validity_horizon:g}: must be at least 1 s")
     at = args.at or "straight"
     parts = at.split(":")
     case = parts[0]
@@ -698,6 +713,12 @@ def _linearize_command(args) -> int:
           f"finite-difference error estimate {lin.step_error:.2g}")
     print(format_modes(lin.modes()))
     print(f"verdict: {lin.stability()}")
+    if args.validity:
+        from .analysis.validity import format_linear_ranges, linear_range
+        names = [n for n, (lo, hi) in model.input_limits().items() if hi > lo]
+        print(format_linear_ranges([
+            linear_range(op, n, tolerance=args.validity_tolerance / 100,
+                         t_end_s=args.validity_horizon, linear_model=lin) for n in names]))
     if args.save is not None:
         lin.save(args.save)
         print(f"matrices written to {args.save}")

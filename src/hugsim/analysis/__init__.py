@@ -1,4 +1,4 @@
-"""Operating points, linearization and modal analysis of a GliderModel."""
+"""Operating points, linearization, modal analysis and the linear range of a GliderModel."""
 
 from .linearize import LinearModel, linearize, linearize_function, to_nlsys
 from .modes import Mode, format_modes, modes, stability_verdict
@@ -12,10 +12,12 @@ from .trim import (
     trim_spiral,
     trim_straight,
 )
+from .validity import LinearRange, StepComparison, compare_step, format_linear_ranges, linear_range
 
 __all__ = [
-    "LinearModel", "Mode", "OperatingPoint", "TrimError", "find_operating_point",
-    "format_modes", "linearize", "linearize_function", "modes", "shallowest_glide",
+    "LinearModel", "LinearRange", "Mode", "OperatingPoint", "StepComparison", "TrimError",
+    "compare_step", "find_operating_point", "format_linear_ranges", "format_modes",
+    "linear_range", "linearize", "linearize_function", "modes", "shallowest_glide",
     "stability_verdict", "to_nlsys", "trim_glide", "trim_level_flight", "trim_spiral",
     "trim_straight",
 ]
