@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .core import layout as L
-from .core.rhs import KIND_6DOF, KIND_LONGITUDINAL, STATUS_SINGULAR, model_rhs
+from .core.rhs import KIND_6DOF, KIND_LONGITUDINAL, STATUS_SINGULAR, model_rhs, surfacing_depth
 from .params.vehicle import ADDED_MASS_NAMES, DAMPING_TERMS, Vehicle
 
 MODEL_KINDS = ("6dof", "longitudinal")
@@ -189,6 +189,13 @@ class GliderModel:
     @property
     def n_inputs(self) -> int:
         return len(self.input_names)
+
+    @property
+    def surfacing_depth_m(self) -> float:
+        """Depth z [m] of the centre at which the vehicle reaches the surface (the
+        ``surfaced`` event): 0 in deep water, diameter / 2 with the free surface (the
+        hull's top at z = 0)."""
+        return float(surfacing_depth(self.params))
 
     def dynamics(self, t: float, x, u) -> np.ndarray:
         """dx/dt = f(x, u) (time-invariant; ``t`` is accepted for ODE-solver signatures)."""

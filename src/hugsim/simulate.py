@@ -60,25 +60,49 @@ class _Failure(Exception):
     reason: str
 
 
+def _unbound(t, x):
+    raise TypeError("depth_reached() and surfaced() describe events for simulate() and "
+                    "simulate_many(), which bind them to the model; to use one elsewhere, "
+                    "bind it: hugsim.simulate.bind_event(event, model)")
+
+
 def depth_reached(depth_m: float) -> Callable:
     """Terminal event: the depth z [m, positive down] reaches ``depth_m`` going down."""
-    def event(t, x, _i=None):
-        return x[_Z_INDEX[len(x)]] - depth_m
+    def event(t, x):
+        return _unbound(t, x)
     event.terminal, event.direction, event.hugsim_event = True, 1.0, ("depth", depth_m)
     event.__name__ = f"depth {depth_m:.10g} m reached"
     return event
 
 
 def surfaced() -> Callable:
-    """Terminal event: the vehicle rises through the surface z = 0 from below."""
+    """Terminal event: the vehicle reaches the surface from below. Without a free surface
+    that is its centre rising through z = 0; with one (``free_surface=True``), the top
+    of the hull breaking the surface, z = diameter / 2, where the buoyancy starts to
+    fall (so that a buoyant vehicle, which floats with its centre below z = 0, fires it)."""
     def event(t, x):
-        return x[_Z_INDEX[len(x)]]
+        return _unbound(t, x)
     event.terminal, event.direction, event.__name__ = True, -1.0, "surfaced"
     event.hugsim_event = ("surface", None)
     return event
 
 
-_Z_INDEX = {12: 2, 6: 1}
+def bind_event(event: Callable, model: GliderModel) -> Callable:
+    """``event`` as a function g(t, x) of ``model``'s state (a root g = 0 is the event):
+    the built-in events read the model's depth and surface level; any other callable is
+    returned as it is."""
+    spec = getattr(event, "hugsim_event", None)
+    if spec is None:
+        return event
+    iz = model.state_names.index("z")
+    level = float(spec[1]) if spec[0] == "depth" else model.surfacing_depth_m
+
+    def bound(t, x):
+        return x[iz] - level
+    bound.terminal, bound.direction, bound.__name__ = (event.terminal, event.direction,
+                                                       event.__name__)
+    bound.hugsim_event = spec
+    return bound
 
 
 def simulate(
@@ -175,7 +199,8 @@ def simulate(
                                  max_step, guard, scenario, method=method)
     fun, hold, input_history = _rhs(model, inputs)
 
-    loop = _Loop(fun, hold, y0, grid, list(events), _solver_class(method),
+    loop = _Loop(fun, hold, y0, grid, [bind_event(ev, model) for ev in events],
+                 _solver_class(method),
                  dict(rtol=rtol, atol=atol, max_step=max_step), guard, model.state_names)
     for a, b in zip(cuts[:-1], cuts[1:], strict=True):
         if not loop.run_segment(a, b):

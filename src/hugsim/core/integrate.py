@@ -1,20 +1,20 @@
 """Compiled integration: Dormand-Prince 5(4) with dense output (and a fixed-step classical
-Runge-Kutta 4 option), stepping the scheduled
-right-hand side, the divergence guard, the built-in depth/surface events and the output
-grid entirely in machine code (no Python call per step).
+Runge-Kutta 4 option), stepping the scheduled right-hand side, the divergence guard, the
+built-in depth/surface events (the surface at ``rhs.surfacing_depth`` of the packed
+parameters) and the output grid entirely in machine code (no Python call per step).
 
 The step-size control, the initial step and the dense output are those of
 ``scipy.integrate.RK45`` (Hairer, Norsett and Wanner, *Solving ODEs I*, II.4), with the
 same Dormand-Prince tableau, so that the two paths take the same steps.
 """
 
-from math import cos, inf, isfinite, sqrt
+from math import cos, inf, isfinite, nan, sqrt
 
 import numpy as np
 from numba import njit
 
 from .layout import N_INPUTS, N_WORK
-from .rhs import KIND_6DOF, STATUS_OK, scheduled_rhs
+from .rhs import KIND_6DOF, STATUS_OK, scheduled_rhs, surfacing_depth
 
 # The Dormand-Prince 5(4) tableau (Dormand and Prince 1980) with the error weights E = b - b*
 # and the dense-output matrix P of its continuous extension (Shampine 1986), as exact
@@ -111,7 +111,7 @@ def _dense(y_old, q, h, t_old, t, out):
 
 
 @njit(cache=True)
-def _events_and_output(y, y_new, q, t, t_new, h, iz, depth_stop, stop_at_surface, grid,
+def _events_and_output(y, y_new, q, t, t_new, h, iz, depth_stop, surface_stop, grid,
                        n_out, out, tmp):
     """After an accepted step from (t, y) to (t_new, y_new) with dense polynomial q: locate
     a depth/surface crossing by bisection on the dense output (its time, and its state
@@ -121,15 +121,15 @@ def _events_and_output(y, y_new, q, t, t_new, h, iz, depth_stop, stop_at_surface
     """
     z_old, z_new = y[iz], y_new[iz]
     crossed = depth_stop == depth_stop and z_old - depth_stop < 0.0 <= z_new - depth_stop
-    surfaced = stop_at_surface and z_old > 0.0 >= z_new
+    surfaced = surface_stop == surface_stop and z_old > surface_stop >= z_new
     t_stop = inf
     if crossed or surfaced:
-        target = depth_stop if crossed else 0.0
+        target = depth_stop if crossed else surface_stop
         lo, hi = t, t_new
         for _ in range(100):
             mid = 0.5 * (lo + hi)
             _dense(y, q, h, t, mid, tmp)
-            if (tmp[iz] - target >= 0.0) if crossed else (tmp[iz] <= 0.0):
+            if (tmp[iz] - target >= 0.0) if crossed else (tmp[iz] <= target):
                 hi = mid
             else:
                 lo = mid
@@ -170,6 +170,7 @@ def integrate_dp54(kind, y0, cuts, grid, times, values, offsets, modes, prm, rto
     q = np.empty((n, 4))
     tmp = np.empty(n)
     iz = 2 if kind == KIND_6DOF else 1
+    surface_stop = surfacing_depth(prm) if stop_at_surface else nan
     nfev = nsteps = nrej = 0
     t = cuts[0]
     reason, index, n_out = _start(kind, y, t, grid, out, max_speed, max_rate)
@@ -277,7 +278,7 @@ def integrate_dp54(kind, y0, cuts, grid, times, values, offsets, modes, prm, rto
                         acc += K[j, i] * P[j, c]
                     q[i, c] = acc
             n_out, t_stop, event = _events_and_output(y, y_new, q, t, t_new, h, iz, depth_stop,
-                                                      stop_at_surface, grid, n_out, out, tmp)
+                                                      surface_stop, grid, n_out, out, tmp)
             if event != 0:
                 return RUN_EVENT, event, iz, n_out, t_stop, tmp.copy(), t_stop, nfev, nsteps, \
                     nrej, y
@@ -310,6 +311,7 @@ def integrate_rk4(kind, y0, cuts, grid, times, values, offsets, modes, prm, step
     q = np.zeros((n, 4))
     tmp = np.empty(n)
     iz = 2 if kind == KIND_6DOF else 1
+    surface_stop = surfacing_depth(prm) if stop_at_surface else nan
     nfev = nsteps = 0
     t = cuts[0]
     reason, index, n_out = _start(kind, y, t, grid, out, max_speed, max_rate)
@@ -357,7 +359,7 @@ def integrate_rk4(kind, y0, cuts, grid, times, values, offsets, modes, prm, step
                 q[i, 1] = 3 * slope - 2 * f[i] - f_new[i]
                 q[i, 2] = f[i] + f_new[i] - 2 * slope
             n_out, t_stop, event = _events_and_output(y, y_new, q, t, t_new, h, iz, depth_stop,
-                                                      stop_at_surface, grid, n_out, out, tmp)
+                                                      surface_stop, grid, n_out, out, tmp)
             if event != 0:
                 return RUN_EVENT, event, iz, n_out, t_stop, tmp.copy(), t_stop, nfev, nsteps, \
                     0, y

@@ -54,6 +54,14 @@ def submerged_fraction(z, prm):
 
 
 @njit(cache=True)
+def surfacing_depth(prm):
+    """Depth z of the centre at which the vehicle reaches the surface: the hull's top
+    breaking it (h/2, where submerged_fraction starts to fall) with a free surface of
+    height h, the centre crossing z = 0 without one."""
+    return 0.5 * max(prm[L.P_SURFACE_HEIGHT], 0.0)
+
+
+@njit(cache=True)
 def hydrodynamic_forces(u, v, w, p, q, r, prm):
     """Damping and lift (eq. 10), plus the angle-of-attack model when the vehicle has it."""
     d0, d1, d2, d3, d4, d5 = damping_forces(u, v, w, p, q, r, prm)

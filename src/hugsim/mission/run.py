@@ -89,7 +89,7 @@ class _Glide(_Leg):
         self.extremes: list[tuple[str, float, float]] = []  # (limit kind, limit, reached)
         self.correction = {"bottom": 0.0, "top": 0.0}
         # a climb that ends in the surface layer: floating counts as arrived
-        self.surface_layer = 0.5 * model.vehicle.diameter_m if model.free_surface else 0.0
+        self.surface_layer = model.surfacing_depth_m
 
     def start(self, t, x):
         super().start(t, x)
