@@ -104,7 +104,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="buoyancy falls as the hull breaks the surface, so a buoyant "
                           "vehicle floats (default: the scenario's free_surface, else deep "
                           "water everywhere)")
-    run.add_argument("--output-dir", type=Path, metavar="DIR",
+    run.add_argument("-o", "--output-dir", type=Path, metavar="DIR",
                      help="directory to write (default results/<scenario>[_<vehicle>])")
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
 

@@ -96,7 +96,7 @@ def test_run_with_actuator_dynamics_and_free_surface(cli, workdir):
     target = workdir / "act"
     code, out, err = cli("run", "paper-thruster", "--no-figures", "--duration", "20",
                          "--dt", "0.5", "--actuators", "--free-surface",
-                         "--output-dir", str(target))
+                         "-o", str(target))  # -o: as for hugsim mission
     assert code == 0, err
     t = _csv_column(target / "run.csv", "time [s]")
     thrust = _csv_column(target / "run.csv", "thrust_actual [1]")
