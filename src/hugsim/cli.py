@@ -154,6 +154,10 @@ def _parser() -> argparse.ArgumentParser:
                                                           "longitudinal)")
     lin.add_argument("--allow-unphysical", action="store_true",
                      help="accept a physically inconsistent vehicle")
+    lin.add_argument("--actuators", action="store_true", default=None,
+                     help="include the actuator dynamics (the lags of the vehicle's "
+                          "[actuators] table): one more state per actuator, the inputs "
+                          "become commands (default: the scenario's actuators, else off)")
     lin.add_argument("--save", type=Path, metavar="FILE",
                      help="write A, B, C, D with names and units (.npz, .json or .mat)")
     lin.add_argument("--validity", action="store_true",
@@ -248,6 +252,9 @@ def _add_trim_options(p) -> None:
                    help="model (default longitudinal; spiral: 6dof)")
     p.add_argument("--allow-unphysical", action="store_true",
                    help="accept a physically inconsistent vehicle")
+    p.add_argument("--actuators", action="store_true",
+                   help="with actuator dynamics: each actuator is a state, resting at its "
+                        "command")
     p.add_argument("--glide-angle", type=float, metavar="DEG",
                    help="glide: flight-path angle [deg], negative diving")
     p.add_argument("--speed", type=float, metavar="MS", help="glide, level: speed [m/s]")
@@ -590,14 +597,14 @@ def _show(vehicle, findings) -> None:
         print("  findings: none (physically consistent)")
 
 
-def _load_model(vehicle, kind, allow_unphysical):
+def _load_model(vehicle, kind, allow_unphysical, actuators=False):
     from .model import GliderModel
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", UnphysicalVehicleWarning)
         veh = load_vehicle(vehicle, allow_unphysical=allow_unphysical)
     for w in caught:
         print(f"hugsim: warning: {w.message}", file=sys.stderr)
-    return GliderModel(veh, kind)
+    return GliderModel(veh, kind, actuators=bool(actuators))
 
 
 def _solve_trim(case, model, args):
@@ -643,7 +650,7 @@ def _print_point(op) -> None:
 def _trim_command(args) -> int:
     import json
     kind = args.model or ("6dof" if args.case == "spiral" else "longitudinal")
-    model = _load_model(args.vehicle, kind, args.allow_unphysical)
+    model = _load_model(args.vehicle, kind, args.allow_unphysical, args.actuators)
     op = _solve_trim(args.case, model, args)
     _print_point(op)
     if args.json is not None:
@@ -694,7 +701,9 @@ def _linearize_command(args) -> int:
     except ValueError:
         raise ValueError(f"--at {at!r} is not one of level:SPEED, glide:ANGLE_DEG:SPEED, "
                          "straight, spiral:RUDDER_DEG") from None
-    model = _load_model(vehicle, kind, args.allow_unphysical)
+    actuators = args.actuators if args.actuators is not None else (
+        scenario is not None and scenario.actuators)
+    model = _load_model(vehicle, kind, args.allow_unphysical, actuators)
     if case == "straight" and scenario is not None:
         from .inputs import inputs_from_table
         u0 = inputs_from_table(scenario.inputs, model.vehicle).evaluate([0.0])[0]

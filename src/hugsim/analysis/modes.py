@@ -65,8 +65,14 @@ def modes(linear, *, zero_tol: float = 1e-9) -> list[Mode]:
     return out
 
 
+def _dof(state: str) -> str:
+    if state.endswith("_actual"):  # an actuator's position (actuator dynamics)
+        return state.removesuffix("_actual").replace("_", " ") + " actuator"
+    return _DOF.get(state, state)
+
+
 def _label(states, ev, neutral) -> str:
-    dofs = list(dict.fromkeys(_DOF.get(s, s) for s in states))
+    dofs = list(dict.fromkeys(_dof(s) for s in states))
     what = "-".join(dofs)
     if neutral:
         kind = "neutral (no force depends on it)"

@@ -87,6 +87,8 @@ class OperatingPoint:
                                      strict=True):
             if unit in ("rad", "rad/s"):
                 states[f"{name}_{'deg' if unit == 'rad' else 'degs'}"] = math.degrees(value)
+            elif unit == "1":
+                states[name] = float(value)
             else:
                 states[f"{name}_{unit.replace('/', '')}"] = float(value)
         inputs = {}
@@ -131,7 +133,8 @@ def find_operating_point(
     Parameters
     ----------
     model
-        The model (6-DOF or longitudinal).
+        The model (6-DOF or longitudinal; with actuator dynamics, each actuator state is
+        set to its command, clipped to the travel: where it rests in steady flight).
     x0, u0
         Initial guess and values of the fixed states and inputs (SI, radians); zeros
         by default.
@@ -163,6 +166,11 @@ def find_operating_point(
         for name in names:
             if name not in known:
                 raise ValueError(f"unknown {what} {name!r} (allowed: {', '.join(known)})")
+    actuator_states = model.state_names[model.n_body_states:]
+    for name in free_states:
+        if name in actuator_states:
+            raise ValueError(f"free state {name!r}: at a steady state an actuator rests at "
+                             f"its command; free the input {name.removesuffix('_actual')!r}")
     ix = [model.state_names.index(s) for s in free_states]
     iu = [model.input_names.index(s) for s in free_inputs]
     idx = [model.state_names.index(s) for s in steady]
@@ -176,6 +184,9 @@ def find_operating_point(
     def unpack(z):
         x, u = x0.copy(), u0.copy()
         x[ix], u[iu] = z[:len(ix)], z[len(ix):]
+        if model.actuators:  # each actuator rests at its command, so its rate is zero
+            x = model.initial_state(x[:model.n_body_states],
+                                    dict(zip(model.input_names, u, strict=True)))
         return x, u
 
     def residual(z):

@@ -244,10 +244,12 @@ def format_linear_ranges(ranges: Sequence[LinearRange]) -> str:
     states = [s for s in ranges[0].fractions
               if any(r.fractions[s] is not None for r in ranges)]
     r0 = ranges[0]
+    widths = [max(10, len(s) + 2) for s in states]
     lines = [f"linear range: largest step (% of the input's travel) for which the linear and "
              f"nonlinear responses agree within {100 * r0.tolerance:g} % over "
              f"{r0.t_end_s:g} s (max |y_lin - y_nl| / max |y_nl| per state)",
-             f"{'input':<16}{'travel':>12}" + "".join(f"{s:>10}" for s in states)]
+             f"{'input':<16}{'travel':>12}" + "".join(f"{s:>{w}}"
+                                                     for s, w in zip(states, widths, strict=True))]
     for r in ranges:
         travel = (f"{math.degrees(r.input_range):.4g} deg" if r.input_unit == "rad"
                   else f"{r.input_range:.4g} {r.input_unit}".removesuffix(" 1"))
@@ -262,5 +264,6 @@ def format_linear_ranges(ranges: Sequence[LinearRange]) -> str:
                 cells.append(f">={100 * f:.3g}")
             else:
                 cells.append(f"{100 * f:.2g}")
-        lines.append(f"{r.input_name:<16}{travel:>12}" + "".join(f"{c:>10}" for c in cells))
+        lines.append(f"{r.input_name:<16}{travel:>12}"
+                     + "".join(f"{c:>{w}}" for c, w in zip(cells, widths, strict=True)))
     return "\n".join(lines)
