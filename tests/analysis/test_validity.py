@@ -9,11 +9,13 @@ restriction of the 6-DOF one.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
+import hugsim.analysis.validity as validity
 from hugsim.analysis import linearize, trim_level_flight
 from hugsim.analysis.validity import (
     compare_step,
@@ -184,3 +186,27 @@ def test_cli_rejects_bad_validity_options(cli, flag, value, message):
     code, out, err = cli("linearize", "hug-consistent", "--at", "level:0.79", "--validity",
                          flag, value)
     assert code == 2 and message in err
+
+
+def test_a_step_that_diverges_fails_every_state(points, monkeypatch):
+    """Steps beyond a threshold are made to 'diverge': every responding state's range ends
+    below it, and a state no step moves stays None."""
+    op = points("hug-level-6dof")
+    travel = _travel(op, "thrust")
+    k = op.model.input_names.index("thrust")
+    real = validity.simulate
+
+    def fake(model, inputs, *args, **kwargs):
+        result = real(model, inputs, *args, **kwargs)
+        if abs(inputs.evaluate([0.0])[0][k] - op.u[k]) > 0.02 * travel:
+            result = dataclasses.replace(result, status="diverged", message="diverged (test)")
+        return result
+
+    monkeypatch.setattr(validity, "simulate", fake)
+    with pytest.raises(validity.StepRunStopped, match="diverged"):
+        compare_step(op, "thrust", -0.05 * travel)
+    rng = linear_range(op, "thrust")
+    for s in LONG:
+        assert 0.01 < rng.fractions[s] <= 0.02
+    for s in ("y", "phi", "psi", "v", "p", "r"):
+        assert rng.fractions[s] is None

@@ -34,6 +34,10 @@ NO_RESPONSE = 1e-9
 _SIM_OPTIONS = dict(rtol=1e-10, atol=1e-12)
 
 
+class StepRunStopped(RuntimeError):
+    """The nonlinear run after a step diverged (or stopped) before the horizon."""
+
+
 @dataclass(frozen=True)
 class StepComparison:
     """Linear and nonlinear deviations from a trim after a step of one input at t = 0."""
@@ -115,8 +119,8 @@ class _StepResponses:
         stepped = simulate(model, Inputs(dict(zip(model.input_names, u, strict=True))),
                            self.t_end_s, point.x, dt_s=self.dt_s, **_SIM_OPTIONS)
         if stepped.status != "completed":
-            raise RuntimeError(f"the run after a step {step:g} of {self.input_name} "
-                               f"stopped: {stepped.message}")
+            raise StepRunStopped(f"the run after a step {step:g} of {self.input_name} "
+                                 f"stopped: {stepped.message}")
         return StepComparison(self.input_name, float(step), self.t, self.unit * step,
                               stepped.states - self.steady, model.state_names)
 
@@ -170,7 +174,7 @@ def linear_range(point, input_name: str, *, tolerance: float = 0.02,
     bracketed by bisection (relative width 1 %): the result is the largest fraction below
     which every step tried agreed. A state agreeing at every step up to the travel gets
     ``max_fraction``; one failing already at ``min_fraction`` gets 0; one that neither
-    model moves, None.
+    model moves, None. A step after which the nonlinear run diverges fails every state.
     """
     if not (0 < tolerance < 1):
         raise ValueError(f"tolerance = {tolerance!r}: must be a fraction in (0, 1), "
@@ -188,13 +192,19 @@ def linear_range(point, input_name: str, *, tolerance: float = 0.02,
     room = {hi - u0: (hi - u0) / span, lo - u0: (u0 - lo) / span}  # largest step: fraction
     max_fraction = max(room.values())
     responses = _StepResponses(point, input_name, t_end_s, dt_s, linear_model)
+    responding: set[str] = set()  # states that moved in some step so far
 
     def worst(fraction: float) -> dict[str, float | None]:
         out: dict[str, float | None] = {}
         for largest, left in room.items():
             if left > 0 and fraction <= left * (1 + 1e-12):
                 step = largest if fraction >= left else math.copysign(fraction * span, largest)
-                for name, e in responses.compare(step).mismatch().items():
+                try:
+                    mismatch = responses.compare(step).mismatch()
+                except StepRunStopped:  # a step the model does not survive is not small
+                    mismatch = {name: math.inf if name in responding else None
+                                for name in model.state_names}
+                for name, e in mismatch.items():
                     if e is not None:
                         out[name] = max(e, out.get(name) or 0.0)
                     else:
@@ -204,9 +214,8 @@ def linear_range(point, input_name: str, *, tolerance: float = 0.02,
     fractions = [min_fraction * math.sqrt(2) ** i
                  for i in range(int(math.log(max_fraction / min_fraction, math.sqrt(2))) + 1)]
     fractions.append(max_fraction)
-    passed: dict[str, float | None] = {}
+    passed: dict[str, float] = {}
     failed: dict[str, float] = {}
-    responding: set[str] = set()
     for f in fractions:
         for name, e in worst(f).items():
             if e is None or name in failed:
