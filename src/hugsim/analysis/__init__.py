@@ -12,10 +12,18 @@ from .trim import (
     trim_spiral,
     trim_straight,
 )
-from .validity import LinearRange, StepComparison, compare_step, format_linear_ranges, linear_range
+from .validity import (
+    LinearRange,
+    StepComparison,
+    StepRunStopped,
+    compare_step,
+    format_linear_ranges,
+    linear_range,
+)
 
 __all__ = [
-    "LinearModel", "LinearRange", "Mode", "OperatingPoint", "StepComparison", "TrimError",
+    "LinearModel", "LinearRange", "Mode", "OperatingPoint", "StepComparison", "StepRunStopped",
+    "TrimError",
     "compare_step", "find_operating_point", "format_linear_ranges", "format_modes",
     "linear_range", "linearize", "linearize_function", "modes", "shallowest_glide",
     "stability_verdict", "to_nlsys", "trim_glide", "trim_level_flight", "trim_spiral",
