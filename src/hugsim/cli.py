@@ -104,6 +104,10 @@ def _parser() -> argparse.ArgumentParser:
                      help="buoyancy falls as the hull breaks the surface, so a buoyant "
                           "vehicle floats (default: the scenario's free_surface, else deep "
                           "water everywhere)")
+    run.add_argument("--current", type=_current_arg, metavar="N,E,D",
+                     help="a constant ocean current (north, east, down) [m/s]: the vehicle "
+                          "moves with the water, u, v, w are through the water (default: "
+                          "the scenario's current_ms, else still water)")
     run.add_argument("-o", "--output-dir", type=Path, metavar="DIR",
                      help="directory to write (default results/<scenario>[_<vehicle>])")
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
@@ -245,6 +249,17 @@ docs/missions.md, and the built-in missions (hugsim mission --list)."""
 TRIM_CASES = ("glide", "level", "straight", "spiral")
 
 
+def _current_arg(text: str) -> tuple[float, float, float]:
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"{text!r}: give three numbers north,east,down in "
+                                         "m/s, e.g. 0.2,0,0")
+    return values
+
+
 def _add_trim_options(p) -> None:
     p.add_argument("--vehicle", default="hug-consistent",
                    help="preset or vehicle .toml file (default hug-consistent)")
@@ -329,7 +344,8 @@ def _run(args) -> int:
         result = run_scenario(scenario, vehicle=args.vehicle, model=args.model,
                               duration_s=args.duration, allow_unphysical=args.allow_unphysical,
                               signs=args.signs, backend=args.backend,
-                              actuators=args.actuators, free_surface=args.free_surface)
+                              actuators=args.actuators, free_surface=args.free_surface,
+                              current_ms=args.current)
     for w in caught:
         print(f"hugsim: warning: {w.message}", file=sys.stderr)
     name = result.scenario.name

@@ -46,6 +46,21 @@ ACTUATOR_STATE_UNITS = tuple(INPUT_UNITS[i] for i in L.ACTUATED_INPUTS)
 _SIGN = {"fossen": 1.0, "eq13-printed": -1.0}
 
 
+def check_current(current_ms, kind: str) -> tuple[float, float, float]:
+    """A current (north, east, down) [m/s] as three floats, or a ValueError naming it."""
+    try:
+        values = tuple(float(c) for c in current_ms if not isinstance(c, bool))
+    except (TypeError, ValueError):
+        values = ()
+    if len(values) != 3 or not all(np.isfinite(values)):
+        raise ValueError(f"current_ms = {current_ms!r}: must be three finite numbers "
+                         "(north, east, down) in m/s")
+    if kind == "longitudinal" and values[1] != 0.0:
+        raise ValueError(f"current_ms = {current_ms!r}: the longitudinal model moves in the "
+                         "north-down plane and takes no east component (use model = '6dof')")
+    return values
+
+
 def pack_parameters(vehicle: Vehicle) -> np.ndarray:
     """The parameter vector of the compiled core (layout in :mod:`hugsim.core.layout`)."""
     v = vehicle
@@ -149,12 +164,19 @@ class GliderModel:
         ``diameter_m``) crosses z = 0, so that a buoyant vehicle floats at the surface
         instead of rising through it. If false (default), deep water everywhere, as in
         the paper.
+    current_ms
+        A constant ocean current (north, east, down) [m/s], default none. With a current
+        the body velocities u, v, w are the velocity through the water (what the
+        hydrodynamics, fins and speed autopilots see) and the positions move with the
+        water: eta_dot = J(eta) nu + [current; 0] (exact for a constant, irrotational
+        current; ``core.rhs``). The longitudinal model takes no east component.
     """
 
     def __init__(self, vehicle: Vehicle, kind: str = "6dof", *, actuators: bool = False,
-                 free_surface: bool = False):
+                 free_surface: bool = False, current_ms=(0.0, 0.0, 0.0)):
         if kind not in MODEL_KINDS:
             raise ValueError(f"model = {kind!r} is not one of {', '.join(MODEL_KINDS)}")
+        current = check_current(current_ms, kind)
         if kind == "longitudinal":
             obstacles = longitudinal_obstacles(vehicle)
             if obstacles:
@@ -167,6 +189,8 @@ class GliderModel:
         self.params = pack_parameters(vehicle)
         if free_surface:
             self.params[L.P_SURFACE_HEIGHT] = vehicle.diameter_m
+        self.current_ms = current
+        self.params[[L.P_CURRENT_N, L.P_CURRENT_E, L.P_CURRENT_D]] = current
         self.work = np.zeros(L.N_WORK)
         # the kernels' model code (core.rhs.KIND_6DOF or KIND_LONGITUDINAL)
         self.kernel_kind = KIND_6DOF if kind == "6dof" else KIND_LONGITUDINAL
@@ -249,4 +273,6 @@ class GliderModel:
     def __repr__(self) -> str:
         extras = "".join(f", {k}=True" for k in ("actuators", "free_surface")
                          if getattr(self, k))
+        if any(self.current_ms):
+            extras += f", current_ms={self.current_ms}"
         return f"GliderModel({self.vehicle.name!r}, kind={self.kind!r}{extras})"

@@ -16,7 +16,7 @@ from typing import Any
 
 from .files import builtin_names, read_toml, resolve_builtin
 from .inputs import FILE_INPUTS, inputs_from_table, schedule_from_spec
-from .model import MODEL_KINDS, GliderModel
+from .model import MODEL_KINDS, GliderModel, check_current
 from .params import UnphysicalVehicleWarning, load_vehicle, validate_vehicle
 from .params.vehicle import CORIOLIS_CHOICES, Equations, Vehicle
 from .results import SimResult
@@ -80,6 +80,7 @@ class Scenario:
     description: str = ""
     actuators: bool = False
     free_surface: bool = False
+    current_ms: tuple = (0.0, 0.0, 0.0)
     initial_state: dict = field(default_factory=dict)
     inputs: dict = field(default_factory=dict)
     solver: SolverOptions = SolverOptions()
@@ -141,7 +142,7 @@ def scenario_from_dict(data: dict, *, source: str = "<dict>") -> Scenario:
                                 f"{', '.join(sorted(allowed))})")
     head = _table(data, "scenario", where)
     head_keys = {"name", "description", "vehicle", "model", "duration_s", "actuators",
-                 "free_surface"}
+                 "free_surface", "current_ms"}
     for key in head:
         if key not in head_keys:
             raise ScenarioError(f"{where}: unknown field scenario.{key} (allowed: "
@@ -172,6 +173,7 @@ def scenario_from_dict(data: dict, *, source: str = "<dict>") -> Scenario:
         name=head["name"], vehicle=vehicle, model=head.get("model", "longitudinal"),
         duration_s=head.get("duration_s", 1000.0), description=head.get("description", ""),
         actuators=head.get("actuators", False), free_surface=head.get("free_surface", False),
+        current_ms=head.get("current_ms", (0.0, 0.0, 0.0)),
         initial_state=dict(initial), inputs=dict(inputs),
         solver=_options(SolverOptions, _table(data, "solver", where), "solver", where),
         output=_options(OutputOptions, _table(data, "output", where), "output", where),
@@ -198,6 +200,10 @@ def check_scenario(s: Scenario) -> None:
         if not isinstance(getattr(s, key), bool):
             raise ScenarioError(f"{where}: scenario.{key} = {getattr(s, key)!r} must be true "
                                 "or false")
+    try:
+        check_current(s.current_ms, s.model)
+    except ValueError as exc:
+        raise ScenarioError(f"{where}: scenario.{exc}") from None
     if isinstance(s.duration_s, bool) or not (isinstance(s.duration_s, (int, float))
                                               and s.duration_s > 0):
         raise ScenarioError(f"{where}: scenario.duration_s = {s.duration_s!r} must be > 0")
@@ -241,7 +247,7 @@ def run_scenario(scenario: Scenario | str | Path, *,
                  model: str | None = None, duration_s: float | None = None,
                  allow_unphysical: bool = False, signs: str | None = None,
                  backend: str = "auto", actuators: bool | None = None,
-                 free_surface: bool | None = None) -> SimResult:
+                 free_surface: bool | None = None, current_ms=None) -> SimResult:
     """Run a scenario; the keyword options override the scenario's own.
 
     Parameters
@@ -268,13 +274,18 @@ def run_scenario(scenario: Scenario | str | Path, *,
         Actuator dynamics and the free surface (:class:`~hugsim.GliderModel`) instead of the
         scenario's ``actuators`` / ``free_surface``; with actuator dynamics the actuators
         start at rest at zero and follow the scenario's commands.
+    current_ms
+        A constant ocean current (north, east, down) [m/s] instead of the scenario's
+        ``current_ms`` (see :class:`~hugsim.GliderModel`).
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     given = vehicle if isinstance(vehicle, Vehicle) else None
     name = given.name if given is not None else (None if vehicle is None else str(vehicle))
     scenario = scenario.with_options(vehicle=name, model=model, duration_s=duration_s,
-                                     actuators=actuators, free_surface=free_surface)
+                                     actuators=actuators, free_surface=free_surface,
+                                     current_ms=None if current_ms is None
+                                     else tuple(current_ms))
     check_scenario(scenario)
     veh = given or load_vehicle(scenario.vehicle, allow_unphysical=allow_unphysical)
     if signs is not None:
@@ -290,7 +301,7 @@ def run_scenario(scenario: Scenario | str | Path, *,
                           + "\n".join(f"  - {f}" for f in findings),
                           UnphysicalVehicleWarning, stacklevel=2)
     glider = GliderModel(veh, scenario.model, actuators=scenario.actuators,
-                         free_surface=scenario.free_surface)
+                         free_surface=scenario.free_surface, current_ms=scenario.current_ms)
     inputs = inputs_from_table(scenario.inputs, veh, where=f"{scenario.source}: inputs")
     events = []
     if scenario.stop.depth_m is not None:

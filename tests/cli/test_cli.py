@@ -392,3 +392,21 @@ def test_console_script_entry_point(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith("usage: hugsim")
     assert "run" in proc.stdout and "vehicle" in proc.stdout
+
+
+def test_run_in_a_current(cli, workdir):
+    code, out, err = cli("run", "paper-thruster", "--no-figures", "--duration", "20",
+                         "--model", "6dof", "--current", "0.1,0.2,0", "-o", workdir / "c")
+    assert code == 0, err
+    summary = json.loads((workdir / "c" / "summary.json").read_text())
+    assert summary["current_ms"] == [0.1, 0.2, 0.0]
+    y = _csv_column(workdir / "c" / "run.csv", "y [m]")
+    t = _csv_column(workdir / "c" / "run.csv", "time [s]")
+    np.testing.assert_allclose(y, 0.2 * t, atol=1e-6)  # paper-thruster flies straight north
+
+
+@pytest.mark.parametrize("value", ["0.1,0.2", "a,b,c", "0.1,nan,0"])
+def test_run_rejects_a_bad_current(cli, value):
+    with pytest.raises(SystemExit) as exc:
+        cli("run", "paper-thruster", "--current", value)
+    assert exc.value.code == 2

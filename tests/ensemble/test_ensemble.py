@@ -7,6 +7,7 @@ worker counts against each other bit for bit. Runs are short (200-300 s at dt 1 
 
 from __future__ import annotations
 
+import json
 import math
 import warnings
 
@@ -447,3 +448,18 @@ def test_sweep_config_errors_name_the_field(tmp_path, body, expected):
     config.write_text(body)
     with pytest.raises(E.SweepConfigError, match=expected):
         E.sweep_from_config(config)
+
+
+@pytest.mark.parametrize("backend", ["compiled", "serial"])
+def test_ensemble_in_a_current(hug, inputs, backend):
+    """current_ms applies to every run: each run's final position is the still-water run's
+    plus current * duration, and its other states are unchanged."""
+    runs = E.grid({"damping.X_uu": [-8.9, -12.0]})
+    current = (0.1, 0.0, -0.02)
+    still = E.simulate_many(hug, "longitudinal", inputs, DURATION, runs, backend=backend)
+    moving = E.simulate_many(hug, "longitudinal", inputs, DURATION, runs, backend=backend,
+                             current_ms=current)
+    assert json.loads(moving.attrs["current_ms"]) == list(current)
+    shift = np.array([current[0] * DURATION, current[2] * DURATION, 0, 0, 0, 0])
+    np.testing.assert_allclose(moving.final_state.values - still.final_state.values,
+                               np.tile(shift, (2, 1)), atol=1e-6)

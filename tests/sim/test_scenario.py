@@ -302,3 +302,29 @@ def test_scenario_with_actuators_starts_them_at_rest():
     rate = 1000.0 * 9.8 * 0.01e-3  # rho g x 10 mL/s, below the power limit at the surface
     k = np.searchsorted(res.t, 2.0)
     assert b[k] == pytest.approx(-rate * res.t[k], rel=0.05)
+
+
+def test_scenario_current():
+    """scenario.current_ms (and run_scenario's override) carry the vehicle along: the
+    positions are the still-water run's plus current * t, nothing else changes."""
+    data = {"scenario": {"name": "drift", "vehicle": "hug-consistent", "model": "6dof",
+                         "duration_s": 50.0, "current_ms": [0.1, -0.2, 0.0]},
+            "inputs": {"thrust": 0.5}, "output": {"dt_s": 5.0}}
+    moving = run_scenario(scenario_from_dict(data))
+    still = run_scenario(scenario_from_dict(data), current_ms=(0.0, 0.0, 0.0))
+    assert moving.model.current_ms == (0.1, -0.2, 0.0)
+    assert moving.summary()["current_ms"] == [0.1, -0.2, 0.0]
+    np.testing.assert_allclose(moving.state("y") - still.state("y"), -0.2 * moving.t,
+                               atol=1e-9)
+    np.testing.assert_allclose(moving.state("u"), still.state("u"), atol=1e-12)
+
+
+@pytest.mark.parametrize("value, message", [
+    ([0.1, 0.0], "scenario.current_ms = \\[0.1, 0.0\\]: must be three finite numbers"),
+    ([0.1, 0.3, 0.0], "takes no east component"),
+    ([True, 0, 0], "must be three finite numbers"),
+])
+def test_bad_scenario_current(value, message):
+    data = {"scenario": {"name": "x", "vehicle": "hug-consistent", "current_ms": value}}
+    with pytest.raises(ScenarioError, match=message):
+        scenario_from_dict(data)

@@ -33,13 +33,17 @@ class TrimError(ValueError):
 
 
 def _outputs(model: GliderModel, x: np.ndarray, dx: np.ndarray) -> dict[str, float]:
+    """Speed, angles and turn rate through the water (a current only carries the
+    vehicle along: the position rates less the current)."""
     s = dict(zip(model.state_names, x, strict=True))
     d = dict(zip(model.state_names, dx, strict=True))
     u, v, w = s["u"], s.get("v", 0.0), s["w"]
+    c_n, c_e, c_d = model.current_ms
     return {
         "speed": math.sqrt(u * u + v * v + w * w),
         "angle_of_attack": math.atan2(w, u),
-        "flight_path_angle": math.atan2(-d["z"], math.hypot(d["x"], d.get("y", 0.0))),
+        "flight_path_angle": math.atan2(-(d["z"] - c_d),
+                                        math.hypot(d["x"] - c_n, d.get("y", 0.0) - c_e)),
         "turn_rate": d.get("psi", 0.0),
     }
 
@@ -71,7 +75,8 @@ class OperatingPoint:
         return self.model.dynamics(0.0, self.x, self.u)
 
     def outputs(self) -> dict[str, float]:
-        """Speed [m/s], angle of attack, flight-path angle [rad], turn rate [rad/s]."""
+        """Speed [m/s], angle of attack, flight-path angle [rad], turn rate [rad/s], all
+        through the water."""
         return _outputs(self.model, self.x, self.derivative())
 
     def inputs(self) -> Inputs:

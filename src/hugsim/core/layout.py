@@ -83,7 +83,11 @@ P_PUMP_POWER_RATE = _B + 4 * N_ACTUATORS
 P_P_ATM = _B + 4 * N_ACTUATORS + 1
 # with actuator dynamics the tunnel thrusters stay instantaneous but saturate too: |F| <= max
 P_STERN_MAX, P_BOW_MAX = _B + 4 * N_ACTUATORS + 2, _B + 4 * N_ACTUATORS + 3
-N_PARAMS = _B + 4 * N_ACTUATORS + 4
+# Constant, irrotational ocean current in NED [m/s]; with it nu is the velocity through
+# the water and only the position rates see the current (core.rhs).
+P_CURRENT_N, P_CURRENT_E, P_CURRENT_D = (_B + 4 * N_ACTUATORS + 4, _B + 4 * N_ACTUATORS + 5,
+                                         _B + 4 * N_ACTUATORS + 6)
+N_PARAMS = _B + 4 * N_ACTUATORS + 7
 
 # Scratch buffer of the right-hand side (allocated once per run, reused). M depends only on
 # the moving-mass shift, so M and its inverses are kept with the shift they belong to and

@@ -14,6 +14,14 @@ height crosses z = 0 (a wall-sided hull; no wave making, no change of added mass
 assembled on every call. s_C = s_g = +1 are Fossen's signs; -1 reproduces the sign
 structure printed in eq. 13 (paper notes 1 and 2).
 
+With a constant, irrotational ocean current v_c (NED; ``layout.P_CURRENT_*``), nu is the
+velocity relative to the water, nu_r, and the equations above hold unchanged in it, with
+eta_dot = J(eta) nu_r + [v_c; 0]: the rigid-body terms satisfy
+M_RB nu_dot + C_RB(nu) nu = M_RB nu_r_dot + C_RB(nu_r) nu_r when the current is constant
+in NED (Fossen 2012, "How to incorporate wind, waves and ocean currents in the marine craft
+equations of motion", IFAC MCMC; checked against the absolute-velocity form in
+tests/core/test_current.py), and the hydrodynamic ones depend on nu_r anyway.
+
 M and its inverse are rebuilt only when the moving-mass shift changes (``layout.WORK_*``).
 
 The longitudinal model (eqs. 13a, 13c, 13e) is this same right-hand side evaluated on the
@@ -119,7 +127,10 @@ def rhs_6dof(x, inputs, prm, work, dx):
     phi, theta, psi = x[L.X_PHI], x[L.X_THETA], x[L.X_PSI]
     u, v, w = x[L.X_U], x[L.X_V], x[L.X_W]
     p, q, r = x[L.X_P], x[L.X_Q], x[L.X_R]
-    dx[L.X_X], dx[L.X_Y], dx[L.X_Z] = position_rates(phi, theta, psi, u, v, w)
+    xd, yd, zd = position_rates(phi, theta, psi, u, v, w)
+    dx[L.X_X] = xd + prm[L.P_CURRENT_N]
+    dx[L.X_Y] = yd + prm[L.P_CURRENT_E]
+    dx[L.X_Z] = zd + prm[L.P_CURRENT_D]
     dx[L.X_PHI], dx[L.X_THETA], dx[L.X_PSI] = attitude_rates(phi, theta, p, q, r)
     for i in range(6):  # nu_dot = M^-1 tau
         acc = 0.0
@@ -152,8 +163,8 @@ def rhs_longitudinal(x, inputs, prm, work, dx):
         work[L.WORK_KEY_SUB_INV], work[L.WORK_OK_SUB_INV] = shift, 1.0
     theta, u, w = x[2], x[3], x[4]
     xd, _, zd = position_rates(0.0, theta, 0.0, u, 0.0, w)
-    dx[0] = xd
-    dx[1] = zd
+    dx[0] = xd + prm[L.P_CURRENT_N]  # the plane's current has no east component (model.py)
+    dx[1] = zd + prm[L.P_CURRENT_D]
     dx[2] = x[5]
     for i in range(3):  # (u, w, q)_dot = M_long^-1 tau_long
         acc = 0.0

@@ -82,6 +82,7 @@ def simulate_many(
     chunk_size: int | None = None,
     actuators: bool = False,
     free_surface: bool = False,
+    current_ms=(0.0, 0.0, 0.0),
 ):
     """Run one model many times, once per parameter set, and collect per-run metrics.
 
@@ -132,6 +133,9 @@ def simulate_many(
         Fly every run with actuator dynamics and/or the free surface
         (:class:`~hugsim.GliderModel`); x0 then includes the actuators' positions (zero,
         at rest, when x0 is None).
+    current_ms
+        A constant ocean current (north, east, down) [m/s] for every run
+        (:class:`~hugsim.GliderModel`).
     allow_unphysical
         Integrate every parameter set without the physical-consistency check (see the
         module docstring; input limits and the model's own requirements still apply).
@@ -195,7 +199,8 @@ def simulate_many(
         canonical_runs.append(out)
     n_runs = len(canonical_runs)
     # raises if the model cannot take the vehicle
-    state_model = GliderModel(vehicle, kind, actuators=actuators, free_surface=free_surface)
+    state_model = GliderModel(vehicle, kind, actuators=actuators, free_surface=free_surface,
+                              current_ms=current_ms)
     n_states = state_model.n_states
     y0 = np.zeros((n_runs, n_states)) if x0 is None else np.array(x0, dtype=float)
     if y0.shape == (n_states,):
@@ -214,7 +219,8 @@ def simulate_many(
                           "that); pass trajectories=False to keep only the metrics",
                           EnsembleSizeWarning, stacklevel=2)
     job = _Job(vehicle=vehicle, kind=kind, actuators=bool(actuators),
-               free_surface=bool(free_surface), inputs=inputs, duration_s=float(duration_s),
+               free_surface=bool(free_surface), current_ms=state_model.current_ms,
+               inputs=inputs, duration_s=float(duration_s),
                dt_s=float(dt_s), rtol=float(rtol), atol=float(atol), max_step=float(max_step),
                guard=guard, events=event_specs, store=bool(trajectories),
                allow_unphysical=bool(allow_unphysical),
@@ -251,6 +257,7 @@ def simulate_many(
         "events": ", ".join(event_names) or "none",
         "allow_unphysical": int(bool(allow_unphysical)),
         "actuator_dynamics": int(bool(actuators)), "free_surface": int(bool(free_surface)),
+        "current_ms": json.dumps(list(state_model.current_ms)),
         "inputs_json": json.dumps({name: dataclasses.asdict(s)
                                    for name, s in inputs.schedules.items()}),
         "wall_time_s": wall,

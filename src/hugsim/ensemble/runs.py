@@ -96,6 +96,7 @@ class _Job:
     kind: str
     actuators: bool
     free_surface: bool
+    current_ms: tuple
     inputs: Inputs
     duration_s: float
     dt_s: float
@@ -136,7 +137,7 @@ def _prepare(job: _Job, changes: Mapping[str, float]) -> tuple[GliderModel | Non
             return None, "invalid: " + "; ".join(str(f) for f in new)
     try:
         model = GliderModel(vehicle, job.kind, actuators=job.actuators,
-                            free_surface=job.free_surface)
+                            free_surface=job.free_surface, current_ms=job.current_ms)
     except ValueError as exc:
         return None, f"invalid: {exc}"
     try:

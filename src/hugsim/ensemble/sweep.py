@@ -170,7 +170,8 @@ def sweep_from_config(path: str | Path):
         try:
             x0 = initial_state(scenario, GliderModel(vehicle, kind,
                                                      actuators=scenario.actuators,
-                                                     free_surface=scenario.free_surface))
+                                                     free_surface=scenario.free_surface,
+                                                     current_ms=scenario.current_ms))
         except ValueError as exc:
             raise SweepConfigError(f"{where}: {exc}") from None
         if scenario.solver.method != "RK45":
@@ -213,6 +214,7 @@ def sweep_from_config(path: str | Path):
                            allow_unphysical=allow, chunk_size=sweep.get("chunk_size"),
                            actuators=bool(scenario and scenario.actuators),
                            free_surface=bool(scenario and scenario.free_surface),
+                           current_ms=scenario.current_ms if scenario else (0.0, 0.0, 0.0),
                            **solver_kw)
     except SweepConfigError:
         raise

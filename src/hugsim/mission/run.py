@@ -309,7 +309,8 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
     """Fly a mission (a :class:`Mission`, a built-in name or a TOML path).
 
     The vehicle flies with actuator dynamics and a free surface
-    (``GliderModel(actuators=True, free_surface=True)``); the set points come from
+    (``GliderModel(actuators=True, free_surface=True)``) in the mission's current; the
+    set points (trims through the water) come from
     :func:`~hugsim.mission.plan.plan_mission`. The run stops at the end of the last leg,
     at ``max_duration_s`` (status "event", message saying so) or on divergence.
     ``backend`` is that of :class:`~hugsim.control.sampled.HoldStepper` ("compiled", or
@@ -318,7 +319,8 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
     plan = plan or plan_mission(mission)
     mission = plan.mission
     trim_model = plan.model
-    model = GliderModel(trim_model.vehicle, trim_model.kind, actuators=True, free_surface=True)
+    model = GliderModel(trim_model.vehicle, trim_model.kind, actuators=True, free_surface=True,
+                        current_ms=mission.current_ms)
     stepper = HoldStepper(model, rtol=rtol, atol=atol, backend=backend)
     names = model.state_names
     body = np.zeros(model.n_body_states)

@@ -14,6 +14,7 @@ A mission file::
     sample_s = 1.0                 # controller / mission-logic sample period [s]
     max_duration_s = 86400.0       # safety stop [s]
     seafloor_depth_m = 60.0        # sea-floor depth, needed by any min_altitude_m
+    current_ms = [0.1, 0.0, 0.0]   # constant current (north, east, down) [m/s], default none
 
     [initial]
     depth_m = 0.0
@@ -43,7 +44,7 @@ from pathlib import Path
 from typing import Any
 
 from ..files import builtin_dir, builtin_names, read_toml, resolve_builtin
-from ..model import MODEL_KINDS
+from ..model import MODEL_KINDS, check_current
 from ..params import preset_names
 
 _MISSION_DIR = "data/missions"
@@ -138,6 +139,7 @@ class Mission:
     sample_s: float = 1.0
     max_duration_s: float = 86400.0
     seafloor_depth_m: float | None = None
+    current_ms: tuple = (0.0, 0.0, 0.0)
     initial: InitialConditions = InitialConditions()
     source: str = ""
 
@@ -146,7 +148,7 @@ class Mission:
 
 
 _TOP_KEYS = ("name", "description", "vehicle", "model", "sample_s", "max_duration_s",
-             "seafloor_depth_m", "initial", "legs")
+             "seafloor_depth_m", "current_ms", "initial", "legs")
 _INITIAL_KEYS = tuple(f.name for f in dataclasses.fields(InitialConditions))
 
 
@@ -231,7 +233,7 @@ def mission_from_dict(data: dict, *, source: str = "") -> Mission:
         raise MissionFileError(f"{where}: no legs: a mission needs at least one [[legs]] table")
     legs = tuple(_leg_from_dict(table, i, where) for i, table in enumerate(legs_data, 1))
     top = {k: data[k] for k in ("description", "model", "sample_s", "max_duration_s",
-                                "seafloor_depth_m") if k in data}
+                                "seafloor_depth_m", "current_ms") if k in data}
     mission = Mission(name=name, vehicle=vehicle, legs=legs,
                       initial=InitialConditions(**initial), source=source, **top)
     check_mission(mission)
@@ -332,6 +334,10 @@ def check_mission(mission: Mission) -> None:
                                f"max_duration_s = {m.max_duration_s!r}")
     _number(where, "seafloor_depth_m", m.seafloor_depth_m, low=0, strict=True, optional=True,
             unit=" [m]")
+    try:
+        check_current(m.current_ms, m.model)
+    except ValueError as exc:
+        raise MissionFileError(f"{where}: {exc}") from None
     floor = m.seafloor_depth_m
     init = m.initial
     if not isinstance(init, InitialConditions):
