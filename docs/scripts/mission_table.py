@@ -1,9 +1,12 @@
-"""Print the hug-survey table of docs/missions.md from a fresh run.
+"""Print the hug-survey table of docs/missions.md from a fresh run, and the same mission
+in a following and an opposing 0.1 m/s current.
 
     python docs/scripts/mission_table.py
 """
 
-from hugsim.mission import run_mission
+import dataclasses
+
+from hugsim.mission import load_mission, run_mission
 
 
 def check(leg: dict) -> str:
@@ -31,3 +34,13 @@ for leg in flown.legs:
 energy = flown.summary()["energy"]
 print(f"total {energy['total_J']:.0f} J ({energy['total_Wh']:.2f} Wh), cost of transport "
       f"{energy['cost_of_transport_J_per_m']:.2f} J/m")
+
+for current in (0.1, -0.1):
+    m = dataclasses.replace(load_mission("hug-survey"), current_ms=(current, 0.0, 0.0))
+    f = run_mission(m)
+    transect = f.legs[1]
+    e = f.summary()["energy"]
+    print(f"current {current:+g} m/s north: {f.result.status}, transect "
+          f"{transect['end_s'] - transect['start_s']:.0f} s and "
+          f"{transect['total_energy_J']:.0f} J; total {e['total_J']:.0f} J, cost of transport "
+          f"{e['cost_of_transport_J_per_m']:.2f} J/m")
