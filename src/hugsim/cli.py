@@ -216,6 +216,9 @@ def _parser() -> argparse.ArgumentParser:
                      help="directory to write (default results/<mission name>)")
     mis.add_argument("--no-figures", action="store_true",
                      help="skip the PNG figures (mission.png and the run figures)")
+    mis.add_argument("--current", type=_current_arg, metavar="N,E,D",
+                     help="a constant ocean current (north, east, down) [m/s] instead of the "
+                          "mission file's current_ms")
     mis.add_argument("--list", action="store_true",
                      help="list the built-in missions and exit")
     mis.add_argument("--allow-unphysical", action="store_true",
@@ -449,6 +452,7 @@ def _print_summary(result, out: Path, written: list[str]) -> None:
 
 def _mission_command(args) -> int:
     from .mission import load_mission, mission_names, plan_mission, run_mission
+    from .mission.spec import check_mission
 
     if args.list:
         for name in mission_names():
@@ -459,6 +463,9 @@ def _mission_command(args) -> int:
         raise ValueError("mission: give FILE_OR_NAME (a built-in mission, see hugsim mission "
                          "--list, or a mission .toml file)")
     mission = load_mission(args.mission)
+    if args.current is not None:
+        mission = dataclasses.replace(mission, current_ms=args.current)
+        check_mission(mission)
     out = args.output_dir if args.output_dir is not None else Path("results") / mission.name
     _check_replaceable(out)  # refuse before flying, not only after
     with warnings.catch_warnings(record=True) as caught:

@@ -190,3 +190,17 @@ def test_diverged_mission_exits_1_with_its_data_written(cli, workdir, monkeypatc
     with xr.open_dataset(workdir / "div" / "run.nc", engine="h5netcdf") as ds:
         # samples 0, 1, ..., 100 s: the last one is the state the failed step started from
         assert ds.attrs["valid_result"] == 0 and ds["time"].values[-1] == 100.0
+
+
+def test_current_override(cli, workdir):
+    """--current replaces the file's current_ms (the longitudinal survey takes no east
+    component: exit 2, nothing written)."""
+    code, out, err = cli("mission", SURVEY, "--current", "0.1,0,0", "--no-figures", "-o",
+                         workdir / "c")
+    assert code == 0, err
+    summary = json.loads((workdir / "c" / "summary.json").read_text())
+    assert summary["current_ms"] == [0.1, 0.0, 0.0]
+    transect = summary["legs"][1]
+    assert transect["end_s"] - transect["start_s"] == pytest.approx(674, abs=3)
+    code, out, err = cli("mission", SURVEY, "--current", "0,0.1,0", "-o", workdir / "e")
+    assert code == 2 and "no east component" in err and not (workdir / "e").exists()
