@@ -253,14 +253,12 @@ TRIM_CASES = ("glide", "level", "straight", "spiral")
 
 
 def _current_arg(text: str) -> tuple[float, float, float]:
+    from .model import check_current
     try:
-        values = tuple(float(v) for v in text.split(","))
+        return check_current(text.split(","), "6dof")  # the model checks the plane
     except ValueError:
-        values = ()
-    if len(values) != 3 or not all(math.isfinite(v) for v in values):
         raise argparse.ArgumentTypeError(f"{text!r}: give three numbers north,east,down in "
-                                         "m/s, e.g. 0.2,0,0")
-    return values
+                                         "m/s, e.g. 0.2,0,0") from None
 
 
 def _add_trim_options(p) -> None:
