@@ -470,3 +470,21 @@ def test_to_nlsys(points):
     assert np.array_equal(sys_.dynamics(0.0, x, op.u), model.dynamics(0.0, x, op.u))
     assert np.array_equal(sys_.output(0.0, x, op.u), x)
     assert to_nlsys(model, name="mine").name == "mine"
+
+
+@pytest.mark.parametrize("point, name", [
+    (p, n) for p in ("hug-level-0.79-elevator", "hug-level-0.5-elevator",
+                     "hug-level-0.5-mass_shift", "hug-glide", "graver-glide")
+    for n in ("buoyancy_change", "mass_shift", "elevator")
+    if not (p == "graver-glide" and n == "elevator")  # the Graver glider has no fins
+])
+def test_odd_part_at_a_tenth_of_a_percent_matches_linear_everywhere(points, step_response,
+                                                                    point, name):
+    """The form of the step criterion that every trim and input meets (the issue-4 note's
+    option (a)): at 0.1 % of the travel, the odd part of the nonlinear response agrees with
+    the linear one within 2 % in every state (measured: within 0.8 %)."""
+    du = 0.001 * _input_range(points, point, name)
+    _, y_lin, y_plus = step_response(point, name, du)
+    _, _, y_minus = step_response(point, name, -du)
+    names = points(point).model.state_names
+    assert max(_mismatch(y_lin, (y_plus - y_minus) / 2, names, ALL_LONG).values()) < 0.02
