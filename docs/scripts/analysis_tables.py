@@ -26,6 +26,7 @@ from hugsim.analysis import (
     find_operating_point,
     format_linear_ranges,
     linear_range,
+    linear_ranges,
     linearize,
     shallowest_glide,
     trim_glide,
@@ -182,11 +183,10 @@ def control_adapters():
 
 
 def _ranges(op):
-    names = [n for n, (lo, hi) in op.model.input_limits().items() if hi > lo]
-    return format_linear_ranges([linear_range(op, n) for n in names])
+    return format_linear_ranges(linear_ranges(op))
 
 
-def linear_ranges():
+def linear_range_tables():
     print("\n== 4. linear range (within 2 % over 200 s)")
     vehicle = hugsim.load_vehicle("hug-consistent")
     model = hugsim.GliderModel(vehicle, "longitudinal")
@@ -224,4 +224,4 @@ if __name__ == "__main__":
     thrust_assisted()
     mode_estimates()
     control_adapters()
-    linear_ranges()
+    linear_range_tables()

@@ -744,11 +744,10 @@ def _linearize_command(args) -> int:
     print(format_modes(lin.modes()))
     print(f"verdict: {lin.stability()}")
     if args.validity:
-        from .analysis.validity import format_linear_ranges, linear_range
-        names = [n for n, (lo, hi) in model.input_limits().items() if hi > lo]
-        print(format_linear_ranges([
-            linear_range(op, n, tolerance=args.validity_tolerance / 100,
-                         t_end_s=args.validity_horizon, linear_model=lin) for n in names]))
+        from .analysis.validity import format_linear_ranges, linear_ranges
+        print(format_linear_ranges(linear_ranges(
+            op, tolerance=args.validity_tolerance / 100, t_end_s=args.validity_horizon,
+            linear_model=lin)))
     if args.save is not None:
         lin.save(args.save)
         print(f"matrices written to {args.save}")

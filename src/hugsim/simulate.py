@@ -60,19 +60,21 @@ class _Failure(Exception):
     reason: str
 
 
-def _unbound(t, x):
-    raise TypeError("depth_reached() and surfaced() describe events for simulate() and "
-                    "simulate_many(), which bind them to the model; to use one elsewhere, "
-                    "bind it: hugsim.simulate.bind_event(event, model)")
+def _builtin_event(name: str, direction: float, spec: tuple) -> Callable:
+    """A terminal event that simulate() and simulate_many() bind to the model
+    (:func:`bind_event`); unbound it only says so."""
+    def event(t, x):
+        raise TypeError("depth_reached() and surfaced() describe events for simulate() and "
+                        "simulate_many(), which bind them to the model; to use one "
+                        "elsewhere, bind it: hugsim.simulate.bind_event(event, model)")
+    event.terminal, event.direction, event.__name__, event.hugsim_event = (
+        True, direction, name, spec)
+    return event
 
 
 def depth_reached(depth_m: float) -> Callable:
     """Terminal event: the depth z [m, positive down] reaches ``depth_m`` going down."""
-    def event(t, x):
-        return _unbound(t, x)
-    event.terminal, event.direction, event.hugsim_event = True, 1.0, ("depth", depth_m)
-    event.__name__ = f"depth {depth_m:.10g} m reached"
-    return event
+    return _builtin_event(f"depth {depth_m:.10g} m reached", 1.0, ("depth", depth_m))
 
 
 def surfaced() -> Callable:
@@ -80,11 +82,7 @@ def surfaced() -> Callable:
     that is its centre rising through z = 0; with one (``free_surface=True``), the top
     of the hull breaking the surface, z = diameter / 2, where the buoyancy starts to
     fall (so that a buoyant vehicle, which floats with its centre below z = 0, fires it)."""
-    def event(t, x):
-        return _unbound(t, x)
-    event.terminal, event.direction, event.__name__ = True, -1.0, "surfaced"
-    event.hugsim_event = ("surface", None)
-    return event
+    return _builtin_event("surfaced", -1.0, ("surface", None))
 
 
 def bind_event(event: Callable, model: GliderModel) -> Callable:

@@ -19,13 +19,13 @@ from .validity import (
     compare_step,
     format_linear_ranges,
     linear_range,
+    linear_ranges,
 )
 
 __all__ = [
     "LinearModel", "LinearRange", "Mode", "OperatingPoint", "StepComparison", "StepRunStopped",
-    "TrimError",
-    "compare_step", "find_operating_point", "format_linear_ranges", "format_modes",
-    "linear_range", "linearize", "linearize_function", "modes", "shallowest_glide",
-    "stability_verdict", "to_nlsys", "trim_glide", "trim_level_flight", "trim_spiral",
-    "trim_straight",
+    "TrimError", "compare_step", "find_operating_point", "format_linear_ranges",
+    "format_modes", "linear_range", "linear_ranges", "linearize", "linearize_function",
+    "modes", "shallowest_glide", "stability_verdict", "to_nlsys", "trim_glide",
+    "trim_level_flight", "trim_spiral", "trim_straight",
 ]

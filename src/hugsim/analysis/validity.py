@@ -244,6 +244,13 @@ def linear_range(point, input_name: str, *, tolerance: float = 0.02,
                        min_fraction, max_fraction, result)
 
 
+def linear_ranges(point, **options) -> list[LinearRange]:
+    """:func:`linear_range` of every input that has travel on the point's model (the
+    longitudinal model's lateral inputs, a finless vehicle's fins have none)."""
+    return [linear_range(point, name, **options)
+            for name, (lo, hi) in point.model.input_limits().items() if hi > lo]
+
+
 def format_linear_ranges(ranges: Sequence[LinearRange]) -> str:
     """A table: inputs as rows, states as columns, the agreeing fraction of each input's
     travel in per cent ("-" where the state does not respond, ">=" where it agrees up to

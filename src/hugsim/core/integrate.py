@@ -111,6 +111,13 @@ def _dense(y_old, q, h, t_old, t, out):
 
 
 @njit(cache=True)
+def _event_setup(kind, prm, stop_at_surface):
+    """The depth's index in the state and the surface event's depth (nan: no event)."""
+    iz = 2 if kind == KIND_6DOF else 1
+    return iz, (surfacing_depth(prm) if stop_at_surface else nan)
+
+
+@njit(cache=True)
 def _events_and_output(y, y_new, q, t, t_new, h, iz, depth_stop, surface_stop, grid,
                        n_out, out, tmp):
     """After an accepted step from (t, y) to (t_new, y_new) with dense polynomial q: locate
@@ -169,8 +176,7 @@ def integrate_dp54(kind, y0, cuts, grid, times, values, offsets, modes, prm, rto
     err = np.empty(n)
     q = np.empty((n, 4))
     tmp = np.empty(n)
-    iz = 2 if kind == KIND_6DOF else 1
-    surface_stop = surfacing_depth(prm) if stop_at_surface else nan
+    iz, surface_stop = _event_setup(kind, prm, stop_at_surface)
     nfev = nsteps = nrej = 0
     t = cuts[0]
     reason, index, n_out = _start(kind, y, t, grid, out, max_speed, max_rate)
@@ -310,8 +316,7 @@ def integrate_rk4(kind, y0, cuts, grid, times, values, offsets, modes, prm, step
     f_new = np.empty(n)
     q = np.zeros((n, 4))
     tmp = np.empty(n)
-    iz = 2 if kind == KIND_6DOF else 1
-    surface_stop = surfacing_depth(prm) if stop_at_surface else nan
+    iz, surface_stop = _event_setup(kind, prm, stop_at_surface)
     nfev = nsteps = 0
     t = cuts[0]
     reason, index, n_out = _start(kind, y, t, grid, out, max_speed, max_rate)
