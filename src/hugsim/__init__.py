@@ -9,12 +9,11 @@ Quick start::
     print(result.summary()["max_surge_speed_ms"])
 """
 
-__version__ = "0.1.0"
-
-from .ensemble import simulate_many, vary_vehicle  # noqa: E402
-from .inputs import InputLimitError, Inputs, Schedule  # noqa: E402
-from .model import GliderModel  # noqa: E402
-from .params import (  # noqa: E402
+from ._version import __version__
+from .ensemble import simulate_many, vary_vehicle
+from .inputs import InputLimitError, Inputs, Schedule
+from .model import GliderModel
+from .params import (
     UnphysicalVehicleError,
     UnphysicalVehicleWarning,
     Vehicle,
@@ -23,8 +22,8 @@ from .params import (  # noqa: E402
     preset_names,
     validate_vehicle,
 )
-from .results import SimResult  # noqa: E402
-from .simulate import DivergenceGuard, depth_reached, simulate, surfaced  # noqa: E402
+from .results import SimResult
+from .simulate import DivergenceGuard, depth_reached, simulate, surfaced
 
 __all__ = [
     "DivergenceGuard", "GliderModel", "InputLimitError", "Inputs", "Schedule", "SimResult",

@@ -21,6 +21,8 @@ import csv
 import dataclasses
 import datetime as _dt
 import math
+import re
+import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,10 +30,12 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import differential_evolution, least_squares
 
-from . import __version__
+from ._version import __version__
 from .ensemble import nominal_value, resolve_path, vary_vehicle
+from .errors import UserError
 from .files import read_toml
 from .model import STATE_NAMES_6DOF
+from .outputs import result_file
 from .params import Vehicle, load_vehicle, validate_vehicle
 from .params.write import vehicle_to_toml
 from .scenario import Scenario, load_scenario, run_scenario
@@ -40,7 +44,7 @@ METHODS = ("least_squares", "differential_evolution")
 DIVERGED_PENALTY = 1e3  # residual of a target whose run diverges
 
 
-class CalibrationError(ValueError):
+class CalibrationError(UserError):
     """A calibration set-up that cannot be used; the message names the field."""
 
 
@@ -280,8 +284,22 @@ class CalibrationResult:
 
     def write_preset(self, path: str | Path) -> Path:
         """Write the calibrated vehicle with a provenance header (targets, free
-        parameters, residuals, date, hugsim version)."""
+        parameters, residuals, date, hugsim version) and a ``[provenance]`` table.
+
+        An existing file at ``path`` is replaced only if it is a vehicle file written by
+        ``hugsim calibrate`` (its ``[provenance]`` says so); the file appears whole or not
+        at all (:func:`hugsim.outputs.result_file`).
+        """
         path = Path(path)
+        text = self.preset_text(path)
+        with result_file(path, recognise=is_calibrated_preset,
+                         what=CALIBRATED_PRESET) as staged:
+            staged.write_text(text)
+        return path
+
+    def preset_text(self, path: str | Path) -> str:
+        """The text of the calibrated vehicle file that :meth:`write_preset` writes at
+        ``path`` (named in its "Regenerate" line)."""
         vehicle = self.vehicle()
         findings = validate_vehicle(vehicle)
         if findings:
@@ -310,8 +328,38 @@ class CalibrationResult:
             header.append(f"  {label}: {values}" + (f"  [{t.claim}]" if t.claim else ""))
         header.append(f"Every other value is {self.base.name}'s (see its file for the "
                       "departures from the paper).")
-        path.write_text(vehicle_to_toml(vehicle, header="\n".join(header), notes=notes))
-        return path
+        provenance = {"written_by": PROVENANCE_WRITER, "hugsim_version": __version__,
+                      "date": _dt.date.today().isoformat(), "base_vehicle": self.base.name}
+        return vehicle_to_toml(vehicle, header="\n".join(header), notes=notes,
+                               provenance=provenance)
+
+
+PROVENANCE_WRITER = "hugsim calibrate"
+CALIBRATED_PRESET = "calibrated vehicle file"
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
+
+
+def is_calibrated_preset(path: Path) -> bool:
+    """True if ``path`` is a vehicle file that ``hugsim calibrate`` wrote (its
+    ``[provenance]`` table says so), which a new calibration may replace."""
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return False
+    provenance = data.get("provenance")
+    return isinstance(provenance, dict) and provenance.get("written_by") == PROVENANCE_WRITER
+
+
+def check_preset_name(name, where: str) -> str:
+    """A calibrated vehicle's name, which is also its default file name
+    (``results/NAME.toml``): a plain name, never a path."""
+    if not (isinstance(name, str) and _NAME.fullmatch(name) and ".." not in name):
+        raise CalibrationError(
+            f"{where} = {name!r} is not a plain name: it names the output file "
+            "results/NAME.toml, so it must be 1 to 100 letters, digits, '.', '_' or '-', "
+            "start with a letter or digit and hold no '/' or '..' (to write elsewhere, "
+            "give -o PATH)")
+    return name
 
 
 def _note_key(path: str) -> str:
@@ -426,7 +474,12 @@ def load_config(path: str | Path):
             value, sigma = math.radians(value), math.radians(sigma)
         targets.append(Target(scenario, metric, float(value), float(sigma), spec, claim=claim))
     options = {k: head[k] for k in ("method", "seed", "rtol", "atol", "max_nfev") if k in head}
-    options["name"] = head.get("name", f"{base.name}-calibrated")
+    if "name" in head:
+        options["name"] = check_preset_name(head["name"], f"{path}: calibration.name")
+    else:
+        options["name"] = check_preset_name(
+            f"{base.name}-calibrated", f"{path}: the default calibration.name (the base "
+            f"vehicle's name {base.name!r} + '-calibrated'); set calibration.name")
     options["description"] = head.get("description", "")
     return base, free, targets, options
 
@@ -466,3 +519,21 @@ def calibrate_from_config(path: str | Path) -> CalibrationResult:
     result = calibrate(base, free, targets, **options)
     result.config_path = str(path)
     return result
+
+
+def calibrate_to_file(path: str | Path, output: str | Path | None = None
+                      ) -> tuple[CalibrationResult, Path]:
+    """Run the calibration of a TOML file and write the calibrated vehicle file.
+
+    ``output`` defaults to ``results/NAME.toml`` (NAME: the config's calibration.name). The
+    destination is checked and locked before the fit starts: an existing file is replaced
+    only if ``hugsim calibrate`` wrote it (:func:`is_calibrated_preset`), and it appears
+    whole or not at all (:func:`hugsim.outputs.result_file`).
+    """
+    base, free, targets, options = load_config(path)
+    output = Path(output) if output is not None else Path("results") / f"{options['name']}.toml"
+    with result_file(output, recognise=is_calibrated_preset, what=CALIBRATED_PRESET) as staged:
+        result = calibrate(base, free, targets, **options)
+        result.config_path = str(path)
+        staged.write_text(result.preset_text(output))
+    return result, output

@@ -14,8 +14,9 @@
     hugsim mission --list                list the built-in missions
 
 Exit status: 0 success; 1 the run diverged (its data are still written, marked so) or a
-vehicle failed validation; 2 bad input (unknown name, bad file, out-of-limit command);
-3 an internal error (a bug: please report it with the traceback).
+vehicle failed validation; 2 bad input (unknown name, bad file, out-of-limit command, an
+output path that holds what hugsim did not write); 3 an internal error (a bug: please
+report it with the traceback); 130 interrupted (Ctrl-C). See docs/reliability.md.
 """
 
 from __future__ import annotations
@@ -24,19 +25,18 @@ import argparse
 import dataclasses
 import math
 import re
-import shutil
 import sys
-import tempfile
 import traceback
 import warnings
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+from ._version import __version__
+from .errors import UserError
 from .inputs import InputLimitError
 from .model import MODEL_KINDS
+from .outputs import result_directory
 from .params import (
     UnphysicalVehicleError,
     UnphysicalVehicleWarning,
@@ -50,9 +50,10 @@ from .scenario import ScenarioError, load_scenario, run_scenario, scenario_names
 from .simulate import METHODS
 
 EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
 # (TrimError, CalibrationError and SweepConfigError are ValueErrors)
-_USER_ERRORS = (VehicleFileError, UnphysicalVehicleError, ScenarioError, InputLimitError,
-                FileNotFoundError, ValueError)
+_USER_ERRORS = (UserError, VehicleFileError, UnphysicalVehicleError, ScenarioError,
+                InputLimitError, FileNotFoundError, ValueError)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -60,7 +61,11 @@ def _parser() -> argparse.ArgumentParser:
         prog="hugsim",
         description="Simulate hybrid underwater gliders (6-DOF and longitudinal models after "
                     "Latifah et al. 2023).",
-        epilog="Example: hugsim run paper-thruster   (writes results/paper-thruster/)")
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="Example: hugsim run paper-thruster   (writes results/paper-thruster/)\n\n"
+               "Exit status: 0 success, 1 diverged (data written, marked invalid), 2 bad "
+               "input or output path,\n3 internal error (a bug), 130 interrupted. hugsim "
+               "never replaces files it did not write\n(docs/reliability.md).")
     top.add_argument("--version", action="version", version=f"hugsim {__version__}")
     sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
@@ -109,7 +114,8 @@ def _parser() -> argparse.ArgumentParser:
                           "moves with the water, u, v, w are through the water (default: "
                           "the scenario's current_ms, else still water)")
     run.add_argument("-o", "--output-dir", type=Path, metavar="DIR",
-                     help="directory to write (default results/<scenario>[_<vehicle>])")
+                     help="directory to write (default results/<scenario>[_<vehicle>]); an "
+                          "existing one is replaced only if it is an unchanged hugsim result")
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
 
     sub.add_parser("scenarios", help="list the built-in scenarios",
@@ -198,9 +204,11 @@ def _parser() -> argparse.ArgumentParser:
                     "docs/reproduction.md.")
     cal.add_argument("config", type=Path, help="calibration .toml file")
     cal.add_argument("-o", "--output", type=Path, metavar="OUT.toml",
-                     help="vehicle file to write (default results/<name>.toml)")
+                     help="vehicle file to write (default results/<name>.toml); an existing "
+                          "file is replaced only if hugsim calibrate wrote it")
     sweep.add_argument("-o", "--output", type=Path, metavar="OUT.nc",
-                       help="netCDF file to write (default results/<config name>.nc)")
+                       help="netCDF file to write (default results/<config name>.nc); an "
+                            "existing file is replaced only if it is a hugsim sweep")
 
     mis = sub.add_parser(
         "mission", help="fly a mission (glide yo-yos, propelled legs, surfacing) and write "
@@ -213,7 +221,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="built-in mission name (see --list) or a path to a mission .toml "
                           "file")
     mis.add_argument("-o", "--output-dir", type=Path, metavar="OUTDIR",
-                     help="directory to write (default results/<mission name>)")
+                     help="directory to write (default results/<mission name>); an existing "
+                          "one is replaced only if it is an unchanged hugsim result")
     mis.add_argument("--no-figures", action="store_true",
                      help="skip the PNG figures (mission.png and the run figures)")
     mis.add_argument("--current", type=_current_arg, metavar="N,E,D",
@@ -304,23 +313,24 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "mission":
             return _mission_command(args)
         if args.command == "calibrate":
-            from .calibrate import calibrate_from_config
-            result = calibrate_from_config(args.config)
+            from .calibrate import calibrate_to_file
+            result, out = calibrate_to_file(args.config, args.output)
             print(result.report())
-            out = args.output or Path("results") / f"{result.name}.toml"
-            out.parent.mkdir(parents=True, exist_ok=True)
-            print(f"wrote {result.write_preset(out)}")
+            print(f"wrote {out}")
             return EXIT_OK if result.success else EXIT_DIVERGED
         if args.command == "sweep":
             from .ensemble import run_sweep_cli
             out = args.output or Path("results") / f"{args.config.stem}.nc"
-            out.parent.mkdir(parents=True, exist_ok=True)
             print(run_sweep_cli(args.config, out))
             return EXIT_OK
         return _vehicle(args)
     except _USER_ERRORS as exc:
         print(f"hugsim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("hugsim: interrupted (Ctrl-C); nothing was written for the unfinished job",
+              file=sys.stderr)
+        return EXIT_INTERRUPTED
     except Exception:
         traceback.print_exc()
         print("hugsim: internal error (a bug in hugsim; please report it with the traceback "
@@ -342,21 +352,27 @@ def _run(args) -> int:
     own_vehicle = args.vehicle is None or args.vehicle == scenario.vehicle
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", UnphysicalVehicleWarning)
-        result = run_scenario(scenario, vehicle=args.vehicle, model=args.model,
-                              duration_s=args.duration, allow_unphysical=args.allow_unphysical,
-                              signs=args.signs, backend=args.backend,
-                              actuators=args.actuators, free_surface=args.free_surface,
-                              current_ms=args.current)
-    for w in caught:
-        print(f"hugsim: warning: {w.message}", file=sys.stderr)
-    name = result.scenario.name
+        vehicle = load_vehicle(scenario.vehicle if own_vehicle else args.vehicle,
+                               allow_unphysical=args.allow_unphysical)
     if args.output_dir is not None:
         out = args.output_dir
     else:
-        vehicle = re.sub(r"[^A-Za-z0-9._-]", "_", result.vehicle.name).lstrip(".")
-        out = Path("results") / (name if own_vehicle else f"{name}_{vehicle}")
-    written = _write_outputs(result, out, figures=not args.no_figures)
-    _print_summary(result, out, written)
+        tag = re.sub(r"[^A-Za-z0-9._-]", "_", vehicle.name).lstrip(".")
+        out = Path("results") / (scenario.name if own_vehicle else f"{scenario.name}_{tag}")
+    with result_directory(out, kind="run") as staged:
+        with warnings.catch_warnings(record=True) as more:
+            warnings.simplefilter("always", UnphysicalVehicleWarning)
+            result = run_scenario(scenario, vehicle=vehicle, model=args.model,
+                                  duration_s=args.duration,
+                                  allow_unphysical=args.allow_unphysical, signs=args.signs,
+                                  backend=args.backend, actuators=args.actuators,
+                                  free_surface=args.free_surface, current_ms=args.current)
+        opts = result.scenario.output
+        result.write_files(staged, netcdf=opts.netcdf, csv=opts.csv,
+                           figures=opts.figures and not args.no_figures)
+    for w in [*caught, *more]:
+        print(f"hugsim: warning: {w.message}", file=sys.stderr)
+    _print_summary(result, out, _listing(out))
     if not result.ok:
         print(f"hugsim: {result.message}. The data up to that point are in "
               f"{out} and are marked invalid (summary.json: \"valid\": false).", file=sys.stderr)
@@ -364,61 +380,9 @@ def _run(args) -> int:
     return EXIT_OK
 
 
-class OutputDirectoryError(ValueError):
-    """An output directory that hugsim must not replace."""
-
-
-def _check_replaceable(out: Path) -> None:
-    """Refuse to replace anything but an earlier hugsim result or an empty directory."""
-    if not out.exists():
-        return
-    resolved, cwd = out.resolve(), Path.cwd().resolve()
-    if not out.is_dir():
-        raise OutputDirectoryError(f"output path {out} exists and is not a directory")
-    if resolved == cwd or resolved in cwd.parents:
-        raise OutputDirectoryError(f"output directory {out} is the working directory or "
-                                   "one of its parents; choose a new directory")
-    summary = out / "summary.json"
-    is_result = summary.is_file() and "hugsim_version" in summary.read_text(errors="replace")
-    if not is_result and any(out.iterdir()):
-        raise OutputDirectoryError(f"output directory {out} exists and is not a hugsim result "
-                                   "directory (no summary.json); refusing to replace it")
-
-
-def _write_outputs(result, out: Path, *, figures: bool) -> list[str]:
-    """Write a run's files (see :func:`_write_atomically`)."""
-
-    def write(tmp: Path) -> None:
-        opts = result.scenario.output
-        if opts.netcdf:
-            result.to_netcdf(tmp / "run.nc")
-        if opts.csv:
-            result.to_csv(tmp / "run.csv")
-        result.write_summary(tmp / "summary.json")
-        if figures and opts.figures and len(result.t) > 1:
-            from .plotting import save_figures
-            save_figures(result, tmp)
-
-    return _write_atomically(out, write)
-
-
-def _write_atomically(out: Path, write: Callable[[Path], None]) -> list[str]:
-    """Write every file (``write(directory)``) into a temporary sibling directory, then
-    move it into place, so that an interrupted run never leaves a half-written result
-    directory. Returns the names of the files written."""
-    _check_replaceable(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    try:
-        write(tmp)
-        tmp.chmod(0o755)  # mkdtemp makes it private; a result directory is not
-        if out.exists():
-            shutil.rmtree(out)
-        tmp.rename(out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return sorted(p.name for p in out.iterdir())
+def _listing(directory: Path) -> list[str]:
+    """The files a result directory shows its user (not the hidden marker)."""
+    return sorted(p.name for p in directory.iterdir() if not p.name.startswith("."))
 
 
 def _print_summary(result, out: Path, written: list[str]) -> None:
@@ -465,16 +429,15 @@ def _mission_command(args) -> int:
         mission = dataclasses.replace(mission, current_ms=args.current)
         check_mission(mission)
     out = args.output_dir if args.output_dir is not None else Path("results") / mission.name
-    _check_replaceable(out)  # refuse before flying, not only after
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always", UnphysicalVehicleWarning)
-        plan = plan_mission(mission, allow_unphysical=args.allow_unphysical)
-    for w in caught:
-        print(f"hugsim: warning: {w.message}", file=sys.stderr)
-    flown = run_mission(mission, plan=plan)
-    written = _write_atomically(out, lambda tmp: _write_mission_files(
-        flown, tmp, figures=not args.no_figures))
-    _print_mission(flown, out, written)
+    with result_directory(out, kind="mission") as staged:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", UnphysicalVehicleWarning)
+            plan = plan_mission(mission, allow_unphysical=args.allow_unphysical)
+        for w in caught:
+            print(f"hugsim: warning: {w.message}", file=sys.stderr)
+        flown = run_mission(mission, plan=plan)
+        flown.write_files(staged, figures=not args.no_figures)
+    _print_mission(flown, out, _listing(out))
     result = flown.result
     if not result.ok:
         print(f"hugsim: {result.message}. The data up to that point are in "
@@ -483,24 +446,6 @@ def _mission_command(args) -> int:
     if result.status != "completed":
         print(f"hugsim: warning: the mission did not finish: {result.message}", file=sys.stderr)
     return EXIT_OK
-
-
-def _write_mission_files(flown, directory: Path, *, figures: bool) -> None:
-    import json
-
-    from .results import _jsonable
-
-    result = flown.result
-    result.to_netcdf(directory / "run.nc")
-    result.to_csv(directory / "run.csv")
-    # the JSON helper of SimResult.write_summary, on the mission's summary
-    (directory / "summary.json").write_text(json.dumps(_jsonable(flown.summary()),
-                                                       indent=2) + "\n")
-    if figures and len(result.t) > 1:
-        from .plotting import save_figures
-        from .plotting.mission import MISSION_FIGURE_FILE, save_mission_figure
-        save_mission_figure(flown, directory / MISSION_FIGURE_FILE)
-        save_figures(result, directory)
 
 
 def _leg_check(entry: dict) -> str:

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__
+from ._version import __version__
 from .core import layout as L
 from .core.actuator_dynamics import pump_power_rate_limit
 from .core.kinematics import ned_velocities
@@ -266,8 +266,8 @@ class SimResult:
             "valid_result": int(self.ok),
             "t_final_s": float(self.t_final),
             "solver": json.dumps(self.solver),
-            "vehicle_parameters_json": json.dumps(_jsonable(self.vehicle.to_dict())),
-            "scenario_json": json.dumps(_jsonable(self.scenario.to_dict())
+            "vehicle_parameters_json": json.dumps(jsonable(self.vehicle.to_dict())),
+            "scenario_json": json.dumps(jsonable(self.scenario.to_dict())
                                         if self.scenario is not None else None),
         }
         return data, time_attrs, global_attrs
@@ -317,10 +317,29 @@ class SimResult:
         np.savetxt(path, table, delimiter=",", header=header, comments="", fmt="%.10g")
         return path
 
-    def write_summary(self, path: str | Path) -> Path:
+    def write_summary(self, path: str | Path, summary: dict | None = None) -> Path:
+        """Write :meth:`summary` (or the ``summary`` given) as JSON."""
         path = Path(path)
-        path.write_text(json.dumps(_jsonable(self.summary()), indent=2) + "\n")
+        path.write_text(json.dumps(jsonable(self.summary() if summary is None else summary),
+                                   indent=2) + "\n")
         return path
+
+    def write_files(self, directory: str | Path, *, netcdf: bool = True, csv: bool = True,
+                    figures: bool = True, summary: dict | None = None) -> None:
+        """Write the run's files into ``directory``: ``run.nc``, ``run.csv``,
+        ``summary.json`` (:meth:`summary`, or the ``summary`` given) and the figures
+        (:func:`hugsim.plotting.save_figures`). The CLI writes them into the staging folder
+        of :func:`hugsim.outputs.result_directory`, so that they replace an earlier result
+        atomically."""
+        directory = Path(directory)
+        if netcdf:
+            self.to_netcdf(directory / "run.nc")
+        if csv:
+            self.to_csv(directory / "run.csv")
+        self.write_summary(directory / "summary.json", summary)
+        if figures and len(self.t) > 1:
+            from .plotting import save_figures
+            save_figures(self, directory)
 
     def __repr__(self) -> str:
         return (f"SimResult({self.vehicle.name!r}, {self.model.kind}, status={self.status!r}, "
@@ -341,12 +360,12 @@ def _energy_summary(result) -> dict | None:
     return energy_budget(result).summary()
 
 
-def _jsonable(obj):
+def jsonable(obj):
     """Make nested dataclass dicts, tuples, mappings and numpy scalars JSON-ready."""
     if isinstance(obj, dict) or hasattr(obj, "items"):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
+        return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
+        return [jsonable(v) for v in obj]
     if isinstance(obj, np.generic):
         return obj.item()
     if isinstance(obj, float) and not math.isfinite(obj):

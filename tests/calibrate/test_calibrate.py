@@ -704,11 +704,13 @@ def test_committed_preset_departs_from_hug_consistent_only_in_fitted_fields(hug)
 
 def test_regenerated_file_body_matches_committed_file(regenerated, tmp_path):
     """Every value line of the regenerated file, except the two fitted ones, is the
-    committed file's line; the fitted lines carry the CALIBRATED notes in both."""
+    committed file's line; the fitted lines carry the CALIBRATED notes in both. (The
+    [provenance] table, like the header, records when and by which version.)"""
     written = regenerated.write_preset(tmp_path / f"{PRESET}.toml").read_text()
     committed = (resources.files("hugsim") / f"data/vehicles/{PRESET}.toml").read_text()
 
     def body(text):
+        text = text[:text.index("[provenance]")]
         return [x for x in text.splitlines() if x and not x.startswith("#")]
 
     new, old = body(written), body(committed)

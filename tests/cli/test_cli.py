@@ -52,7 +52,8 @@ def test_run_paper_thruster(cli, workdir):
     code, out, err = cli("run", "paper-thruster", "--no-figures", "--duration", "200")
     assert code == 0, err
     folder = workdir / "results" / "paper-thruster"
-    assert sorted(p.name for p in folder.iterdir()) == ["run.csv", "run.nc", "summary.json"]
+    assert sorted(p.name for p in folder.iterdir()) == [".hugsim-result", "run.csv", "run.nc",
+                                                       "summary.json"]
     # no stray temporary directory next to it
     assert [p.name for p in (workdir / "results").iterdir()] == ["paper-thruster"]
     summary = json.loads((folder / "summary.json").read_text())

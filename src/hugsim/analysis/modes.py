@@ -53,14 +53,17 @@ def modes(linear, *, zero_tol: float = 1e-9) -> list[Mode]:
         part = np.abs(left[:, k] * right[:, k])
         part = part / part.sum() if part.sum() > 0 else part
         names = linear.state_names
-        ranked = [names[i] for i in np.argsort(-part) if part[i] >= 0.15 * part.max()][:3]
+        # Rounded, then in state order: an oscillation's two states share its participation
+        # (0.5 each, to rounding), and their order must not depend on the platform's LAPACK.
+        order = sorted(range(part.size), key=lambda i: (-round(float(part[i]), 4), i))
+        ranked = [names[i] for i in order if part[i] >= 0.15 * part.max()][:3]
         wn = abs(ev)
         neutral = wn <= zero_tol * scale and all(s in NEUTRAL_STATES for s in ranked)
         zeta = -ev.real / wn if wn > 0 else 0.0
         tau = -1.0 / ev.real if ev.real != 0 else math.inf
         period = 2 * math.pi / abs(ev.imag) if ev.imag != 0 else math.inf
         out.append(Mode(ev if ev.imag >= 0 else ev.conjugate(), wn, zeta, tau, period,
-                        {names[i]: float(part[i]) for i in np.argsort(-part)},
+                        {names[i]: float(part[i]) for i in order},
                         _label(ranked, ev, neutral), neutral))
     return out
 

@@ -44,7 +44,7 @@ from .paths import (
 from .runner import simulate_many
 from .runs import trajectory_nbytes, trajectory_size_message
 from .sampling import grid, sample
-from .sweep import run_sweep_cli, sweep_from_config
+from .sweep import is_ensemble_file, run_sweep_cli, sweep_from_config
 
 __all__ = [
     "BACKENDS",
@@ -55,6 +55,7 @@ __all__ = [
     "SweepConfigError",
     "TRAJECTORY_WARN_BYTES",
     "grid",
+    "is_ensemble_file",
     "nominal_value",
     "parameter_paths",
     "resolve_path",

@@ -12,17 +12,21 @@ from typing import Any
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from ..core import batch as _batch
 from ..core.layout import N_ACTUATORS
 from ..inputs import InputLimitError, Inputs
 from ..model import STATE_LONG_NAMES, GliderModel
 from ..params import validate_vehicle
 from ..params.vehicle import Vehicle
-from ..results import _CF_UNITS, _jsonable
+from ..results import _CF_UNITS, jsonable
 from ..simulate import DivergenceGuard, depth_reached, simulate, surfaced
 from .common import REASONS, RUN_STATUSES
 from .paths import nominal_value, resolve_path, vary_vehicle
+
+# The global attribute hugsim_output of an ensemble Dataset: it tells a later sweep that
+# the file at its output path is hugsim's to replace (hugsim.ensemble.is_ensemble_file).
+ENSEMBLE_OUTPUT = "ensemble"
 
 # ---------------------------------------------------------------------------------------
 # trajectory size
@@ -344,13 +348,14 @@ def _dataset(col: _Collector, *, vehicle, kind, runs, state_names, state_units, 
     counts = {s: int(np.sum(col.status == s)) for s in RUN_STATUSES}
     ds.attrs = {
         "title": f"hugsim ensemble of {n_runs} runs of {vehicle.name}",
+        "hugsim_output": ENSEMBLE_OUTPUT,
         "source": f"hugsim {__version__}",
         "vehicle": vehicle.name,
         "model": kind,
         "n_runs": n_runs,
         "varied_parameters": ", ".join(varied),
         "status_counts_json": json.dumps(counts),
-        "vehicle_parameters_json": json.dumps(_jsonable(vehicle.to_dict())),
+        "vehicle_parameters_json": json.dumps(jsonable(vehicle.to_dict())),
         **attrs,
     }
     return ds

@@ -9,9 +9,11 @@ import numpy as np
 
 from ..files import read_toml
 from ..model import MODEL_KINDS, GliderModel
+from ..outputs import result_file
 from ..simulate import DivergenceGuard, depth_reached, surfaced
 from .common import BACKENDS, SweepConfigError
 from .runner import simulate_many
+from .runs import ENSEMBLE_OUTPUT
 from .sampling import grid, sample
 
 # ---------------------------------------------------------------------------------------
@@ -252,7 +254,10 @@ def run_sweep_cli(config_path: str | Path, output_path: str | Path) -> str:
     config_path
         The sweep TOML file.
     output_path
-        The netCDF file to write (its folder is created).
+        The netCDF file to write (its folder is created). It is checked and locked before
+        the runs start; an existing file is replaced only if it is a hugsim ensemble file
+        (:func:`is_ensemble_file`), and the new file appears whole or not at all
+        (:func:`hugsim.outputs.result_file`).
 
     Returns
     -------
@@ -260,11 +265,24 @@ def run_sweep_cli(config_path: str | Path, output_path: str | Path) -> str:
         A few lines: runs per status, the ranges of the varied parameters and of the
         main metrics, and the file written.
     """
-    ds = sweep_from_config(config_path)
     output_path = Path(output_path)
-    output_path.parent.mkdir(parents=True, exist_ok=True)
-    ds.to_netcdf(output_path, engine="h5netcdf")
+    with result_file(output_path, recognise=is_ensemble_file,
+                     what="ensemble netCDF file") as staged:
+        ds = sweep_from_config(config_path)
+        ds.to_netcdf(staged, engine="h5netcdf")
     return _summary_text(ds, output_path)
 
 
-__all__ = ["run_sweep_cli", "sweep_from_config"]
+def is_ensemble_file(path: Path) -> bool:
+    """True if ``path`` is a netCDF file of a hugsim ensemble (its global attribute
+    ``hugsim_output`` says so), which a new sweep may replace."""
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as f:
+            return f.attrs.get("hugsim_output") == ENSEMBLE_OUTPUT
+    except (OSError, ValueError):
+        return False
+
+
+__all__ = ["is_ensemble_file", "run_sweep_cli", "sweep_from_config"]

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -301,6 +302,18 @@ class MissionResult:
         out["mission"] = self.mission.name
         out["legs"] = self.legs
         return out
+
+    def write_files(self, directory: str | Path, *, figures: bool = True) -> None:
+        """Write the mission's files into ``directory``: ``run.nc``, ``run.csv`` (with the
+        leg and phase of every sample), ``summary.json`` (with the legs' reports), the
+        mission figure and the run's figures."""
+        directory = Path(directory)
+        self.result.write_files(directory, figures=False, summary=self.summary())
+        if figures and len(self.result.t) > 1:
+            from ..plotting import save_figures
+            from ..plotting.mission import MISSION_FIGURE_FILE, save_mission_figure
+            save_mission_figure(self, directory / MISSION_FIGURE_FILE)
+            save_figures(self.result, directory)
 
 
 def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,

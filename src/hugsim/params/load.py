@@ -80,9 +80,12 @@ _SCHEMA = {
     "lift_drag": {k: ("num", OPTIONAL) for k in LIFT_DRAG_TERMS},
     "energy": {f.name: ("num", OPTIONAL) for f in dataclasses.fields(Energy)},
     "actuators": {f.name: ("num", OPTIONAL) for f in dataclasses.fields(Actuators)},
+    # who wrote the file (hugsim calibrate); recorded, not part of the vehicle
+    "provenance": {k: ("str", OPTIONAL)
+                   for k in ("written_by", "hugsim_version", "date", "base_vehicle")},
 }
 _OPTIONAL_SECTIONS = ("stern_thruster", "bow_thruster", "equations", "added_mass", "damping",
-                      "hydrodynamics", "lift_drag", "energy", "actuators")
+                      "hydrodynamics", "lift_drag", "energy", "actuators", "provenance")
 
 
 def preset_names() -> list[str]:

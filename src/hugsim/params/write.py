@@ -25,8 +25,10 @@ def _value(v) -> str:
 
 
 def vehicle_to_toml(vehicle: Vehicle, *, header: str = "",
-                    notes: Mapping[str, str] | None = None) -> str:
-    """The vehicle as TOML text (every value at full precision)."""
+                    notes: Mapping[str, str] | None = None,
+                    provenance: Mapping[str, str] | None = None) -> str:
+    """The vehicle as TOML text (every value at full precision); ``provenance`` becomes a
+    final ``[provenance]`` table (who wrote the file; the loader ignores it)."""
     notes = dict(notes or {})
     d = vehicle.to_dict()
     sections: list[tuple[str, dict]] = [
@@ -48,6 +50,8 @@ def vehicle_to_toml(vehicle: Vehicle, *, header: str = "",
         if name == "elevator":
             table.pop("roll_arm_z_m")  # the elevator has no roll arm in the file format
         sections.append((name, table))
+    if provenance:
+        sections.append(("provenance", dict(provenance)))
     lines = [f"# {line}" if line else "#" for line in header.splitlines()]
     for section, table in sections:
         lines += ["", f"[{section}]"]
