@@ -8,7 +8,8 @@ paper-thruster inputs (buoyancy change -1 N, thrust 100 %, elevator 0) on hug-co
 every non-zero damping coefficient and every added-mass derivative of the preset drawn
 independently within +-20 % of its nominal value (``relative_uniform``, seed 2024).
 Measured in one process:
-  (a) the ensemble on ``simulate_many(..., backend="compiled")`` (numba prange over runs):
+  (a) the ensemble on ``simulate_many(problem, runs, executor="compiled")`` (numba prange
+      over runs):
       wall time, runs per second, peak resident memory (``ru_maxrss``);
   (b) a subset (default 1000 runs) with 1 and with 2 numba threads: the Datasets must be
       identical bit for bit;
@@ -70,16 +71,18 @@ def main() -> None:
     t0 = time.perf_counter()
     runs = E.sample(dists, args.runs, seed=args.seed, vehicle=vehicle)
     t_sample = time.perf_counter() - t0
-    common = dict(dt_s=1.0, progress=False)
+    model6 = hugsim.GliderModel(vehicle, "6dof")
+    problem = hugsim.Problem(model6, inputs, args.duration, dt_s=1.0)
+    common = dict(progress=False)
 
     t0 = time.perf_counter()
-    E.simulate_many(vehicle, "6dof", inputs, 1.0, runs[:2], backend="compiled", **common)
+    E.simulate_many(hugsim.Problem(model6, inputs, 1.0, dt_s=1.0), runs[:2],
+                    executor="compiled", **common)
     t_compile = time.perf_counter() - t0
     rss_before = peak_rss_mb()
 
     t0 = time.perf_counter()
-    ds = E.simulate_many(vehicle, "6dof", inputs, args.duration, runs, backend="compiled",
-                         n_jobs=args.threads, **common)
+    ds = E.simulate_many(problem, runs, executor="compiled", n_jobs=args.threads, **common)
     wall = time.perf_counter() - t0
     counts = {s: int((ds.status == s).sum()) for s in E.RUN_STATUSES}
 
@@ -99,13 +102,11 @@ def main() -> None:
     try:
         numba.set_num_threads(1)
         t0 = time.perf_counter()
-        one = E.simulate_many(vehicle, "6dof", inputs, args.duration, sub, backend="compiled",
-                              **common)
+        one = E.simulate_many(problem, sub, executor="compiled", **common)
         t_one = time.perf_counter() - t0
         numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
         t0 = time.perf_counter()
-        two = E.simulate_many(vehicle, "6dof", inputs, args.duration, sub, backend="compiled",
-                              **common)
+        two = E.simulate_many(problem, sub, executor="compiled", **common)
         t_two = time.perf_counter() - t0
     finally:
         numba.set_num_threads(old)
@@ -125,8 +126,7 @@ def main() -> None:
                               s["horizontal_distance_m"]))
     t_scipy = (time.perf_counter() - t0) / len(base)
     t0 = time.perf_counter()
-    serial = E.simulate_many(vehicle, "6dof", inputs, args.duration, base, backend="serial",
-                             **common)
+    serial = E.simulate_many(problem, base, executor="serial", **common)
     t_serial = (time.perf_counter() - t0) / len(base)
     scipy_metrics = np.array(scipy_metrics)
     ours = np.column_stack([ds[k].values[:len(base)]
@@ -136,10 +136,10 @@ def main() -> None:
     print(f"(c) baseline, serial loop of hugsim.simulate(backend='scipy'), {len(base)} runs: "
           f"{1e3 * t_scipy:.2f} ms/run -> {t_scipy * args.runs:.0f} s for {args.runs} runs; "
           f"ensemble speed-up x{t_scipy / per_run:.0f}")
-    print(f"    serial loop of the compiled path (backend='serial'): {1e3 * t_serial:.2f} "
+    print(f"    serial loop of the compiled path (executor='serial'): {1e3 * t_serial:.2f} "
           f"ms/run (kernel x{t_serial / per_run:.1f} faster per run)")
     print(f"    scipy vs compiled metrics, largest relative difference: {diff:.1e}; "
-          f"serial backend identical to (a): "
+          f"serial executor identical to (a): "
           f"{identical(serial, ds.isel(run=slice(0, len(base))).assign_attrs(serial.attrs))}")
 
 

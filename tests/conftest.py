@@ -102,6 +102,13 @@ def write_vehicle(tmp_path):
     return _write
 
 
+@pytest.fixture(scope="session")
+def control():
+    """python-control, for the tests of its adapters; they skip (saying so) without it."""
+    return pytest.importorskip(
+        "control", reason="python-control is not installed (pip install 'hugsim[control]')")
+
+
 @pytest.fixture
 def workdir(tmp_path, monkeypatch):
     """An empty working directory (results/ is written relative to it)."""

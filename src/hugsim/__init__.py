@@ -7,12 +7,21 @@ Quick start::
     model = hugsim.GliderModel(vehicle, "longitudinal")
     result = hugsim.simulate(model, hugsim.Inputs(thrust=1.0), duration_s=200)
     print(result.summary()["max_surge_speed_ms"])
+
+or, with the problem and the solver as objects::
+
+    problem = hugsim.Problem(model, hugsim.Inputs(thrust=1.0), duration_s=200)
+    result = hugsim.solve(problem, hugsim.Dopri5(rtol=1e-8))
+    print(result.outcome.reason)
 """
 
 from ._version import __version__
 from .ensemble import simulate_many, vary_vehicle
+from .errors import UserError
+from .events import depth_reached, surfaced
 from .inputs import InputLimitError, Inputs, Schedule
 from .model import GliderModel
+from .outcome import Outcome, StopReason
 from .params import (
     UnphysicalVehicleError,
     UnphysicalVehicleWarning,
@@ -22,12 +31,16 @@ from .params import (
     preset_names,
     validate_vehicle,
 )
+from .problem import DivergenceGuard, Problem
 from .results import SimResult
-from .simulate import DivergenceGuard, depth_reached, simulate, surfaced
+from .simulate import simulate
+from .solve import solve
+from .solvers import RK4, Dopri5, Scipy
 
 __all__ = [
-    "DivergenceGuard", "GliderModel", "InputLimitError", "Inputs", "Schedule", "SimResult",
-    "UnphysicalVehicleError", "UnphysicalVehicleWarning", "Vehicle", "VehicleFileError",
-    "__version__", "depth_reached", "load_vehicle", "preset_names", "simulate",
-    "simulate_many", "surfaced", "validate_vehicle", "vary_vehicle",
+    "RK4", "DivergenceGuard", "Dopri5", "GliderModel", "InputLimitError", "Inputs", "Outcome",
+    "Problem", "Schedule", "Scipy", "SimResult", "StopReason", "UnphysicalVehicleError",
+    "UnphysicalVehicleWarning", "UserError", "Vehicle", "VehicleFileError", "__version__",
+    "depth_reached", "load_vehicle", "preset_names", "simulate", "simulate_many", "solve",
+    "surfaced", "validate_vehicle", "vary_vehicle",
 ]

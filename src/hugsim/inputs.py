@@ -13,8 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .core.records import Schedule as CoreSchedule
 from .core.schedule import MODE_LINEAR, MODE_PREVIOUS
-from .model import INPUT_NAMES, GliderModel
+from .errors import UserError
+from .model import INPUT_NAMES, LATERAL_INPUTS, GliderModel
+from .params.vehicle import INPUT_LIMIT_FIELDS
 
 INTERPOLATIONS = {"previous": MODE_PREVIOUS, "linear": MODE_LINEAR}
 
@@ -29,18 +32,9 @@ FILE_INPUTS = {
     "stern_thrust_N": ("stern_thrust", 1.0),
     "bow_thrust_N": ("bow_thrust", 1.0),
 }
-LIMIT_FIELDS = {
-    "buoyancy_change": "buoyancy_engine.volume_min_L/volume_max_L and max_change_N",
-    "mass_shift": "moving_mass.stroke_min_m/stroke_max_m",
-    "elevator": "elevator.min_deg/max_deg",
-    "rudder": "rudder.min_deg/max_deg",
-    "thrust": "thrust fraction 0..1",
-    "stern_thrust": "stern_thruster.max_thrust_N",
-    "bow_thrust": "bow_thruster.max_thrust_N",
-}
 
 
-class InputLimitError(ValueError):
+class InputLimitError(UserError):
     """A command outside the vehicle's actuator limits."""
 
 
@@ -139,8 +133,9 @@ class Inputs:
             out[:, INPUT_NAMES.index(name)] = sched(t)
         return out
 
-    def pack(self):
-        """Flat arrays (times, values, offsets, modes) for the compiled evaluator."""
+    def pack(self) -> CoreSchedule:
+        """The schedules as the compiled evaluator's record
+        (:class:`hugsim.core.records.Schedule`: flat times, values, offsets, modes)."""
         times, values, offsets, modes = [], [], [0], []
         for name in INPUT_NAMES:
             sched = self.schedules.get(name, Schedule.constant(0.0))
@@ -148,8 +143,8 @@ class Inputs:
             values += sched.values
             offsets.append(len(times))
             modes.append(INTERPOLATIONS[sched.interpolation])
-        return (np.array(times), np.array(values), np.array(offsets, dtype=np.int64),
-                np.array(modes, dtype=np.int64))
+        return CoreSchedule(np.array(times, dtype=float), np.array(values, dtype=float),
+                            np.array(offsets, dtype=np.int64), np.array(modes, dtype=np.int64))
 
     def check_limits(self, model: GliderModel) -> None:
         """Raise :class:`InputLimitError` if any command leaves the vehicle's limits
@@ -168,11 +163,10 @@ def _limit_message(model, name, value, t, lo, hi) -> str:
     unit = dict(zip(model.input_names, model.input_units, strict=True))[name]
     if unit == "rad":
         value, lo, hi, unit = np.degrees(value), np.degrees(lo), np.degrees(hi), "deg"
-    if model.kind == "longitudinal" and lo == hi == 0.0 and name in ("rudder", "stern_thrust",
-                                                                      "bow_thrust"):
+    if model.kind == "longitudinal" and lo == hi == 0.0 and name in LATERAL_INPUTS:
         rule = "the longitudinal model has no lateral inputs; use model = '6dof'"
     else:
-        rule = f"allowed [{lo:.6g}, {hi:.6g}] {unit} ({LIMIT_FIELDS[name]})"
+        rule = f"allowed [{lo:.6g}, {hi:.6g}] {unit} ({INPUT_LIMIT_FIELDS[name]})"
     return (f"input {name} = {value:.6g} {unit} at t = {t:g} s is outside the actuator "
             f"limits of vehicle {model.vehicle.name!r}: {rule}")
 

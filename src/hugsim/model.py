@@ -10,12 +10,14 @@ from __future__ import annotations
 import numpy as np
 
 from .core import layout as L
+from .core.actuator_dynamics import pump_power_rate_limit
 from .core.rhs import KIND_6DOF, KIND_LONGITUDINAL, STATUS_SINGULAR, model_rhs, surfacing_depth
-from .params.vehicle import ADDED_MASS_NAMES, DAMPING_TERMS, Vehicle
+from .params.schema import file_fields, sections, value_at
+from .params.vehicle import ADDED_MASS_NAMES, Vehicle
 
 MODEL_KINDS = ("6dof", "longitudinal")
 
-STATE_NAMES_6DOF = ("x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r")
+STATE_NAMES_6DOF = L.STATE_NAMES_6DOF
 STATE_UNITS_6DOF = ("m", "m", "m", "rad", "rad", "rad",
                     "m/s", "m/s", "m/s", "rad/s", "rad/s", "rad/s")
 STATE_LONG_NAMES = {
@@ -24,17 +26,11 @@ STATE_LONG_NAMES = {
     "u": "surge velocity", "v": "sway velocity", "w": "heave velocity",
     "p": "roll rate", "q": "pitch rate", "r": "yaw rate",
 }
-INPUT_NAMES = ("buoyancy_change", "mass_shift", "elevator", "rudder", "thrust",
-               "stern_thrust", "bow_thrust")
-INPUT_UNITS = ("N", "m", "rad", "rad", "1", "N", "N")
-INPUT_LONG_NAMES = {
-    "buoyancy_change": "buoyancy change Delta_B (positive = more buoyant)",
-    "mass_shift": "moving-mass shift Delta_l_mx (positive = forward)",
-    "elevator": "elevator deflection delta_e", "rudder": "rudder deflection delta_r",
-    "thrust": "main-thruster fraction %T", "stern_thrust": "stern thruster force (+y)",
-    "bow_thrust": "bow thruster force (+y)",
-}
-LATERAL_INPUTS = ("rudder", "stern_thrust", "bow_thrust")
+# the inputs as the kernels' layout declares them
+INPUT_NAMES = L.INPUT_NAMES
+INPUT_UNITS = tuple(i[1] for i in L.INPUTS)
+INPUT_LONG_NAMES = {i[0]: i[2] for i in L.INPUTS}
+LATERAL_INPUTS = tuple(i[0] for i in L.INPUTS if i[4])
 STATE_LONG_NAMES.update({f"{INPUT_NAMES[i]}_actual":
                          f"actuator position: {INPUT_LONG_NAMES[INPUT_NAMES[i]]}"
                          for i in L.ACTUATED_INPUTS})
@@ -61,61 +57,68 @@ def check_current(current_ms, kind: str) -> tuple[float, float, float]:
     return values
 
 
+# Slots the packing computes instead of copying a declared field (schema.param(kernel=...)):
+# from the vehicle (VEHICLE_DERIVED), or from the model's options (MODEL_OPTIONS). Every
+# slot of core.layout is one of these three (tests/core/test_layout.py).
+VEHICLE_DERIVED = ("P_XG0", "P_CG_SHIFT_GAIN", "P_ADDED_MASS", "P_ZDE", "P_MDE", "P_YDR",
+                   "P_NDR", "P_X_STERN", "P_Z_STERN", "P_X_BOW", "P_Z_BOW", "P_CORIOLIS_SIGN",
+                   "P_RESTORING_SIGN", "P_AOA")
+MODEL_OPTIONS = ("P_SURFACE_HEIGHT", "P_ACTUATORS", "P_ACT_LO", "P_ACT_HI", "P_ACT_TAU",
+                 "P_ACT_RATE", "P_PUMP_POWER_RATE", "P_P_ATM", "P_STERN_MAX", "P_BOW_MAX",
+                 "P_CURRENT_N", "P_CURRENT_E", "P_CURRENT_D")
+
+
 def pack_parameters(vehicle: Vehicle) -> np.ndarray:
-    """The parameter vector of the compiled core (layout in :mod:`hugsim.core.layout`)."""
+    """The parameter vector of the compiled core (layout in :mod:`hugsim.core.layout`).
+
+    Every field the vehicle file declares with a kernel slot is copied there as it is;
+    the slots in :data:`VEHICLE_DERIVED` are computed here from the vehicle.
+    """
     v = vehicle
-    rho, g, length = v.environment.water_density_kgm3, v.environment.gravity_ms2, v.length_m
-    rb, inertia = v.rigid_body, v.rigid_body.inertia
     p = np.zeros(L.N_PARAMS)
-    p[L.P_MASS], p[L.P_RHO], p[L.P_G] = rb.mass_kg, rho, g
-    p[L.P_VOLUME] = v.hydrostatics.displaced_volume_m3
-    p[L.P_XG0], p[L.P_CG_SHIFT_GAIN] = v.moving_mass.cg_x_affine(rb)
-    p[L.P_YG0], p[L.P_ZG0] = rb.cg_m[1], rb.cg_m[2]
-    p[L.P_XB], p[L.P_YB], p[L.P_ZB] = v.hydrostatics.cb_m
-    p[L.P_IXX], p[L.P_IYY], p[L.P_IZZ] = inertia.Ixx, inertia.Iyy, inertia.Izz
-    p[L.P_IXY], p[L.P_IXZ], p[L.P_IYZ] = inertia.Ixy, inertia.Ixz, inertia.Iyz
-    p[L.P_ADDED_MASS:L.P_ADDED_MASS + 36] = v.added_mass.matrix().ravel()
-    for k, name in enumerate(DAMPING_TERMS):
-        p[L.P_DAMPING + k] = v.damping.coefficients.get(name, 0.0)
-    p[L.P_MAX_THRUST] = v.thruster.max_thrust_N
-    p[L.P_XT], p[L.P_YT], p[L.P_ZT] = v.thruster.position_m
+    for f in file_fields():
+        if f.kernel is None:
+            continue
+        value = value_at(v, f.attrs)
+        for slot, x in (zip(f.kernel, value, strict=True) if isinstance(f.kernel, tuple)
+                        else ((f.kernel, value),)):
+            if slot is not None:
+                p[getattr(L, slot)] = x
+    for sec in sections():
+        if sec.kernel is not None:  # a mapping section: its terms in declared order
+            terms = getattr(value_at(v, sec.attrs), sec.mapping_attr)
+            block = getattr(L, sec.kernel)
+            p[block:block + len(sec.terms)] = [terms.get(name, 0.0) for name in sec.terms]
+    rho, length = v.environment.water_density_kgm3, v.length_m
+    p[L.P_XG0], p[L.P_CG_SHIFT_GAIN] = v.moving_mass.cg_x_affine(v.rigid_body)  # eq. 14
+    p[L.P_ADDED_MASS:L.P_ADDED_MASS + 36] = v.added_mass.matrix().ravel()  # M_A, eq. 11
     # eq. 12: fin force 0.5 rho L^2 C_F V^2 delta, moment 0.5 rho L^3 C_M V^2 delta
     p[L.P_ZDE] = 0.5 * rho * length**2 * v.elevator.force_coefficient
     p[L.P_MDE] = 0.5 * rho * length**3 * v.elevator.moment_coefficient
     p[L.P_YDR] = 0.5 * rho * length**2 * v.rudder.force_coefficient
     p[L.P_NDR] = 0.5 * rho * length**3 * v.rudder.moment_coefficient
-    p[L.P_ZR] = v.rudder.roll_arm_z_m
     p[L.P_X_STERN], p[L.P_Z_STERN] = v.stern_thruster.position_m[0], v.stern_thruster.position_m[2]
     p[L.P_X_BOW], p[L.P_Z_BOW] = v.bow_thruster.position_m[0], v.bow_thruster.position_m[2]
     p[L.P_CORIOLIS_SIGN] = _SIGN[v.equations.coriolis]
     p[L.P_RESTORING_SIGN] = _SIGN[v.equations.restoring]
     p[L.P_AOA] = 1.0 if v.hydrodynamic_model == "angle-of-attack" else 0.0
-    ld = v.lift_drag
-    p[L.P_KD0], p[L.P_KD], p[L.P_KL0], p[L.P_KL] = ld.K_D0, ld.K_D, ld.K_L0, ld.K_L
-    p[L.P_KM0], p[L.P_KM] = ld.K_M0, ld.K_M
-    p[L.P_KBETA], p[L.P_KMR], p[L.P_KMY] = ld.K_beta, ld.K_MR, ld.K_MY
     return p
 
 
 def pack_actuators(vehicle: Vehicle, limits: dict[str, tuple[float, float]],
                    p: np.ndarray) -> None:
-    """Switch the actuator dynamics on in a parameter vector (``core.actuator_dynamics``)."""
-    a, env = vehicle.actuators, vehicle.environment
-    rho_g = env.water_density_kgm3 * env.gravity_ms2
-    fin_rate = np.radians(a.fin_rate_deg_per_s)
-    # Delta_B = rho g Delta_V: the pump's volume rate as a buoyancy rate (for the eq. 15
-    # engine model this linear conversion is an approximation)
-    taus = (a.pump_time_constant_s, a.mass_shift_time_constant_s, a.fin_time_constant_s,
-            a.fin_time_constant_s, a.thruster_time_constant_s)
-    rates = (rho_g * a.pump_rate_L_per_s * 1e-3, a.mass_shift_speed_m_per_s, fin_rate,
-             fin_rate, np.inf)
+    """Switch the actuator dynamics on in a parameter vector (``core.actuator_dynamics``):
+    each actuated input's limits, lag and rate limit (:meth:`Vehicle.actuator_dynamics`)."""
+    dynamics = vehicle.actuator_dynamics()
     p[L.P_ACTUATORS] = 1.0
     for k, name in enumerate(ACTUATED_INPUT_NAMES):
         p[L.P_ACT_LO + k], p[L.P_ACT_HI + k] = limits[name]
-        p[L.P_ACT_TAU + k], p[L.P_ACT_RATE + k] = taus[k], rates[k]
+        p[L.P_ACT_TAU + k], p[L.P_ACT_RATE + k] = dynamics[name]
     p[L.P_STERN_MAX] = limits["stern_thrust"][1]
     p[L.P_BOW_MAX] = limits["bow_thrust"][1]
-    p[L.P_PUMP_POWER_RATE] = rho_g * vehicle.energy.pump_efficiency * a.pump_power_W
+    env = vehicle.environment
+    p[L.P_PUMP_POWER_RATE] = (env.water_density_kgm3 * env.gravity_ms2
+                              * vehicle.energy.pump_efficiency * vehicle.actuators.pump_power_W)
     p[L.P_P_ATM] = vehicle.energy.atmospheric_pressure_Pa
 
 
@@ -205,6 +208,15 @@ class GliderModel:
             self.state_units += ACTUATOR_STATE_UNITS
         self.input_names = INPUT_NAMES
         self.input_units = INPUT_UNITS
+        # packed once and read-only: a changed vehicle makes a new model, so nothing the
+        # kernels keep (the mass matrix of a moving-mass shift) can go stale
+        self.params.flags.writeable = False
+
+    def with_vehicle(self, vehicle: Vehicle) -> GliderModel:
+        """The same model (kind, actuator dynamics, free surface, current) of another
+        vehicle."""
+        return GliderModel(vehicle, self.kind, actuators=self.actuators,
+                           free_surface=self.free_surface, current_ms=self.current_ms)
 
     @property
     def n_states(self) -> int:
@@ -233,18 +245,20 @@ class GliderModel:
             raise FloatingPointError("mass matrix M_RB + M_A is singular")
         return dx
 
+    def actuator_dynamics(self) -> dict[str, tuple[float, float]]:
+        """(lag time constant [s], rate limit [SI unit / s]) of each actuated input
+        (:meth:`Vehicle.actuator_dynamics`; used with ``actuators=True``)."""
+        return self.vehicle.actuator_dynamics()
+
+    def pump_rate_limit(self, depth_m):
+        """The buoyancy rate [N/s] the pump's power allows when pumping out at
+        ``depth_m`` [m] (a scalar or an array; ``core.actuator_dynamics``)."""
+        return pump_power_rate_limit(np.maximum(depth_m, 0.0), self.params)
+
     def input_limits(self) -> dict[str, tuple[float, float]]:
-        """Admissible range of each input in SI units and radians (from the vehicle)."""
-        v = self.vehicle
-        lim = {
-            "buoyancy_change": v.buoyancy_change_limits_N(),
-            "mass_shift": (v.moving_mass.stroke_min_m, v.moving_mass.stroke_max_m),
-            "elevator": (np.radians(v.elevator.min_deg), np.radians(v.elevator.max_deg)),
-            "rudder": (np.radians(v.rudder.min_deg), np.radians(v.rudder.max_deg)),
-            "thrust": (0.0, 1.0),
-            "stern_thrust": (-v.stern_thruster.max_thrust_N, v.stern_thruster.max_thrust_N),
-            "bow_thrust": (-v.bow_thruster.max_thrust_N, v.bow_thruster.max_thrust_N),
-        }
+        """Admissible range of each input in SI units and radians (from the vehicle,
+        :meth:`Vehicle.input_limits`); the longitudinal model has no lateral inputs."""
+        lim = self.vehicle.input_limits()
         if self.kind == "longitudinal":
             for name in LATERAL_INPUTS:
                 lim[name] = (0.0, 0.0)

@@ -16,8 +16,6 @@ from typing import Any
 import numpy as np
 
 from ._version import __version__
-from .core import layout as L
-from .core.actuator_dynamics import pump_power_rate_limit
 from .core.kinematics import ned_velocities
 from .model import (
     ACTUATED_INPUT_NAMES,
@@ -26,9 +24,13 @@ from .model import (
     STATE_NAMES_6DOF,
     GliderModel,
 )
+from .outcome import Outcome
 
+# columns of the 6-DOF state array (states_6dof)
+_X, _Y, _Z, _PHI, _THETA, _PSI, _U, _V, _W = (STATE_NAMES_6DOF.index(n) for n in (
+    "x", "y", "z", "phi", "theta", "psi", "u", "v", "w"))
 # CF-style unit strings for the model's unit labels
-_CF_UNITS = {"m/s": "m s-1", "rad/s": "rad s-1"}
+CF_UNITS = {"m/s": "m s-1", "rad/s": "rad s-1"}
 
 OUTPUTS = {
     # name: (units, long name)
@@ -57,10 +59,9 @@ class SimResult:
         The model's states (SI units, radians) in ``state_names`` order.
     inputs : (n, n_inputs) array
         The commands applied (SI units, radians) in ``input_names`` order.
-    status : str
-        ``"completed"``, ``"event"`` (a terminal event stopped the run) or ``"diverged"``.
-    message : str
-        What happened, including where and why a diverged run stopped.
+    outcome : Outcome
+        How the run ended (:class:`hugsim.outcome.Outcome`: the reason as data, and
+        ``status`` and ``message`` derived from it).
     t_final, x_final
         Time and state where the integration stopped (may lie between grid points).
     solver : dict
@@ -74,14 +75,24 @@ class SimResult:
     states: np.ndarray
     inputs: np.ndarray
     model: GliderModel
-    status: str
-    message: str
+    outcome: Outcome
     t_final: float
     x_final: np.ndarray
     solver: dict
     event_times: dict = field(default_factory=dict)
     scenario: Any = None
     extra_variables: dict = field(default_factory=dict)
+
+    @property
+    def status(self) -> str:
+        """``"completed"``, ``"event"`` (a terminal event stopped the run) or
+        ``"diverged"``."""
+        return self.outcome.status
+
+    @property
+    def message(self) -> str:
+        """What happened, including where and why a diverged run stopped."""
+        return self.outcome.message
 
     @property
     def ok(self) -> bool:
@@ -149,12 +160,10 @@ class SimResult:
             span = max(hi - lo, 1e-300)
             flags = {"position": (cmd < lo - 1e-9 * span) | (cmd > hi + 1e-9 * span)}
             if self.model.actuators:
-                k = ACTUATED_INPUT_NAMES.index(name)
                 rate = np.diff(self.actuator(name)) / dt
-                limit = np.full(dt.size, self.model.params[L.P_ACT_RATE + k])
+                limit = np.full(dt.size, self.model.actuator_dynamics()[name][1])
                 if name == "buoyancy_change":  # pumping out is power-limited too
-                    power = pump_power_rate_limit(np.maximum(self.state("z")[:-1], 0.0),
-                                                  self.model.params)
+                    power = self.model.pump_rate_limit(self.state("z")[:-1])
                     limit = np.where(rate > 0, np.minimum(limit, power), limit)
                 flags["rate"] = np.abs(rate) >= 0.999 * limit
             entry = {f"{kind}_s": float(np.sum(dt[f])) for kind, f in flags.items()}
@@ -166,24 +175,24 @@ class SimResult:
     def outputs(self) -> dict[str, np.ndarray]:
         """Derived outputs by name (see :data:`OUTPUTS` for units)."""
         s = self.states_6dof()
-        u, v, w = s[:, 6], s[:, 7], s[:, 8]
+        u, v, w = s[:, _U], s[:, _V], s[:, _W]
         speed = np.sqrt(u**2 + v**2 + w**2)
         ned = ned_velocities(np.ascontiguousarray(s)) if len(s) else np.zeros((0, 3))
         horizontal = np.hypot(ned[:, 0], ned[:, 1])
         # horizontal path length: sum of straight segments between output samples
-        steps = np.hypot(np.diff(s[:, 0]), np.diff(s[:, 1]))
+        steps = np.hypot(np.diff(s[:, _X]), np.diff(s[:, _Y]))
         with np.errstate(invalid="ignore", divide="ignore"):
             sideslip = np.where(speed > 0, np.arcsin(np.clip(v / np.where(speed > 0, speed, 1),
                                                              -1, 1)), 0.0)
         return {
-            "depth": s[:, 2].copy(),
+            "depth": s[:, _Z].copy(),
             "speed": speed,
             "angle_of_attack_deg": np.degrees(np.arctan2(w, u)),
             "sideslip_deg": np.degrees(sideslip),
             "flight_path_angle_deg": np.degrees(np.arctan2(-ned[:, 2], horizontal)),
-            "roll_deg": np.degrees(s[:, 3]),
-            "pitch_deg": np.degrees(s[:, 4]),
-            "yaw_deg": np.degrees(s[:, 5]),
+            "roll_deg": np.degrees(s[:, _PHI]),
+            "pitch_deg": np.degrees(s[:, _THETA]),
+            "yaw_deg": np.degrees(s[:, _PSI]),
             "horizontal_distance": np.concatenate([[0.0], np.cumsum(steps)])[:len(s)],
         }
 
@@ -196,7 +205,7 @@ class SimResult:
         def stat(fn, a):
             return float(fn(a)) if has else None
 
-        i_max = int(np.argmax(s[:, 6])) if has else None
+        i_max = int(np.argmax(s[:, _U])) if has else None
         scenario = getattr(self.scenario, "name", None)
         return {
             "scenario": scenario,
@@ -209,10 +218,10 @@ class SimResult:
             "message": self.message,
             "valid": self.ok,
             "t_final_s": float(self.t_final),
-            "max_surge_speed_ms": stat(np.max, s[:, 6]),
+            "max_surge_speed_ms": stat(np.max, s[:, _U]),
             "time_of_max_surge_speed_s": float(self.t[i_max]) if has else None,
             # the time of the maximum itself may sit on a plateau's last wiggle
-            "time_to_99pct_of_max_surge_s": (float(self.t[np.argmax(s[:, 6] >= 0.99 *
+            "time_to_99pct_of_max_surge_s": (float(self.t[np.argmax(s[:, _U] >= 0.99 *
                                                                      s[i_max, 6])])
                                              if has and s[i_max, 6] > 0 else None),
             "max_speed_ms": stat(np.max, out["speed"]),
@@ -235,15 +244,15 @@ class SimResult:
         data = {}
         for k, (name, unit) in enumerate(zip(self.state_names, self.state_units, strict=True)):
             data[name] = (self.states[:, k], {
-                "units": _CF_UNITS.get(unit, unit), "long_name": STATE_LONG_NAMES[name],
+                "units": CF_UNITS.get(unit, unit), "long_name": STATE_LONG_NAMES[name],
                 "hugsim_kind": "state"})
         for k, (name, unit) in enumerate(zip(self.input_names, self.input_units, strict=True)):
             data[f"input_{name}"] = (self.inputs[:, k], {
-                "units": _CF_UNITS.get(unit, unit), "long_name": INPUT_LONG_NAMES[name],
+                "units": CF_UNITS.get(unit, unit), "long_name": INPUT_LONG_NAMES[name],
                 "hugsim_kind": "input"})
         for name, values in self.outputs().items():
             unit, long_name = OUTPUTS[name]
-            attrs = {"units": _CF_UNITS.get(unit, unit), "long_name": long_name,
+            attrs = {"units": CF_UNITS.get(unit, unit), "long_name": long_name,
                      "hugsim_kind": "output"}
             if name == "depth":
                 attrs.update(standard_name="depth", positive="down")

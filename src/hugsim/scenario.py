@@ -14,13 +14,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .errors import UserError
+from .events import depth_reached, surfaced
 from .files import builtin_names, read_toml, resolve_builtin
 from .inputs import FILE_INPUTS, inputs_from_table, schedule_from_spec
 from .model import MODEL_KINDS, GliderModel, check_current
 from .params import UnphysicalVehicleWarning, load_vehicle, validate_vehicle
 from .params.vehicle import CORIOLIS_CHOICES, Equations, Vehicle
+from .problem import DivergenceGuard, Problem
 from .results import SimResult
-from .simulate import METHODS, DivergenceGuard, depth_reached, simulate, surfaced
+from .simulate import METHODS, choose_solver
+from .solve import solve
 
 _SCENARIO_DIR = "data/scenarios"
 
@@ -35,7 +39,7 @@ INITIAL_STATE_KEYS = {
 }
 
 
-class ScenarioError(ValueError):
+class ScenarioError(UserError):
     """A scenario file or option that cannot be used; the message names the field."""
 
 
@@ -94,6 +98,26 @@ class Scenario:
     def with_options(self, **changes) -> Scenario:
         """A copy with top-level fields replaced (None values are ignored)."""
         return dataclasses.replace(self, **{k: v for k, v in changes.items() if v is not None})
+
+    def problem(self, vehicle: Vehicle) -> Problem:
+        """The scenario flown by ``vehicle``: its model, inputs, duration, initial state,
+        output grid, stop events and divergence guard."""
+        model = GliderModel(vehicle, self.model, actuators=self.actuators,
+                            free_surface=self.free_surface, current_ms=self.current_ms)
+        events = ([depth_reached(self.stop.depth_m)] if self.stop.depth_m is not None else []) \
+            + ([surfaced()] if self.stop.surface else [])
+        return Problem(model, inputs_from_table(self.inputs, vehicle,
+                                                where=f"{self.source or self.name}: inputs"),
+                       self.duration_s, initial_state(self, model), dt_s=self.output.dt_s,
+                       events=tuple(events),
+                       guard=DivergenceGuard(self.solver.max_speed_ms, self.solver.max_rate_rads))
+
+    def solver_for(self, problem: Problem, backend: str = "auto"):
+        """The solver object of the scenario's [solver] table for ``problem`` (see
+        :func:`hugsim.simulate.choose_solver`)."""
+        opts = self.solver
+        return choose_solver(problem, opts.method, opts.rtol, opts.atol, opts.max_step_s,
+                             backend)
 
 
 def scenario_names() -> list[str]:
@@ -300,17 +324,6 @@ def run_scenario(scenario: Scenario | str | Path, *,
             warnings.warn(f"vehicle {veh.name!r} run with the printed sign structure:\n"
                           + "\n".join(f"  - {f}" for f in findings),
                           UnphysicalVehicleWarning, stacklevel=2)
-    glider = GliderModel(veh, scenario.model, actuators=scenario.actuators,
-                         free_surface=scenario.free_surface, current_ms=scenario.current_ms)
-    inputs = inputs_from_table(scenario.inputs, veh, where=f"{scenario.source}: inputs")
-    events = []
-    if scenario.stop.depth_m is not None:
-        events.append(depth_reached(scenario.stop.depth_m))
-    if scenario.stop.surface:
-        events.append(surfaced())
-    opts = scenario.solver
-    return simulate(glider, inputs, scenario.duration_s, initial_state(scenario, glider),
-                    dt_s=scenario.output.dt_s, events=events, method=opts.method,
-                    rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step_s,
-                    guard=DivergenceGuard(opts.max_speed_ms, opts.max_rate_rads),
-                    scenario=scenario, backend=backend)
+    problem = scenario.problem(veh)
+    result = solve(problem, scenario.solver_for(problem, backend))
+    return dataclasses.replace(result, scenario=scenario)

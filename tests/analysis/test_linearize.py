@@ -26,9 +26,6 @@ from hugsim.analysis import LinearModel, linearize, linearize_function, trim_lev
 from hugsim.analysis.linearize import to_nlsys
 from hugsim.model import GliderModel
 
-control = pytest.importorskip("control")
-
-
 # --- the finite differences -----------------------------------------------------------------
 
 def test_linear_function_is_recovered_exactly():
@@ -244,7 +241,7 @@ def _max_eig_distance(a, b):
     "hug-glide",
     pytest.param("hug-level-0.79-elevator"),
 ])
-def test_eigenvalues_match_python_control(points, point):
+def test_eigenvalues_match_python_control(control, points, point):
     """ACCEPTANCE: the eigenvalues of A equal those of control.linearize(to_nlsys(model))
     about the same point to 1e-5."""
     op = points(point)
@@ -279,7 +276,7 @@ def test_error_estimate_bounds_the_error_at_a_trim(smooth_reference):
     assert np.max(np.abs(lin.A - ref.A)) <= lin.step_error
 
 
-def test_python_control_agrees_with_the_smooth_reference(smooth_reference):
+def test_python_control_agrees_with_the_smooth_reference(control, smooth_reference):
     """The reference itself: python-control's forward differences agree with it."""
     _, ref = smooth_reference
     op = ref.operating_point
@@ -347,7 +344,7 @@ def test_b_matrix_of_the_level_flight_thrust(points, hug):
         assert col[names.index(s)] == 0.0
 
 
-def test_to_statespace_names_and_matrices(points):
+def test_to_statespace_names_and_matrices(control, points):
     lin = linearize(points("graver-glide"))
     ss = lin.to_statespace()
     assert list(ss.state_labels) == list(lin.state_names)
@@ -458,7 +455,7 @@ def test_without_python_control(points, monkeypatch, how):
     assert lin.to_scipy().A.shape == (6, 6)
 
 
-def test_to_nlsys(points):
+def test_to_nlsys(control, points):
     op = points("hug-spiral-rudder")
     model = op.model
     sys_ = to_nlsys(model)

@@ -15,6 +15,7 @@ import math
 import numpy as np
 import pytest
 
+import hugsim
 import hugsim.analysis.validity as validity
 from hugsim.analysis import linearize, trim_level_flight
 from hugsim.analysis.validity import (
@@ -24,8 +25,6 @@ from hugsim.analysis.validity import (
 )
 from hugsim.model import GliderModel
 
-control = pytest.importorskip("control")
-
 LONG = ("x", "z", "theta", "u", "w", "q")
 
 
@@ -34,7 +33,7 @@ def _travel(op, name):
     return hi - lo
 
 
-def test_linear_response_is_the_exact_step_response(points):
+def test_linear_response_is_the_exact_step_response(control, points):
     """The linear part equals python-control's forced response of the same (A, B)."""
     op = points("hug-level-0.79-elevator")
     du = 0.01 * _travel(op, "elevator")
@@ -199,7 +198,9 @@ def test_a_step_that_diverges_fails_every_state(points, monkeypatch):
     def fake(model, inputs, *args, **kwargs):
         result = real(model, inputs, *args, **kwargs)
         if abs(inputs.evaluate([0.0])[0][k] - op.u[k]) > 0.02 * travel:
-            result = dataclasses.replace(result, status="diverged", message="diverged (test)")
+            result = dataclasses.replace(result, outcome=hugsim.Outcome(
+                hugsim.StopReason.SPEED, result.t_final, result.t_final, state="u", value=11.0,
+                bound=10.0))
         return result
 
     monkeypatch.setattr(validity, "simulate", fake)

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+import hugsim
 from hugsim.cli import main
 from hugsim.energy import CONSUMERS
 from hugsim.mission import PHASES, load_mission
@@ -176,7 +177,8 @@ def test_diverged_mission_exits_1_with_its_data_written(cli, workdir, monkeypatc
 
     def advance(self, t, x, u, hold_s):
         if t >= 100.0:
-            return None, "diverged: state not finite (injected by the test)"
+            return None, hugsim.Outcome(hugsim.StopReason.NONFINITE, t, t, names=("u",),
+                                        detail="injected by the test")
         return original(self, t, x, u, hold_s)
 
     monkeypatch.setattr(mission_run.HoldStepper, "advance", advance)

@@ -72,10 +72,10 @@ def test_depth_change_10_to_20_m(hug_long, speed, actuator, sample_s, max_oversh
                                  max_settle):
     """ACCEPTANCE (issue 6): from level trim at z = 10 m, z_ref = 20 m is reached and held
     within 0.2 m after the transient, with a bounded overshoot, the speed within 5 %."""
-    t, xs, us, msg = fly_depth_change(hug_long, speed, actuator, sample_s)
+    t, xs, us, outcome = fly_depth_change(hug_long, speed, actuator, sample_s)
     names = hug_long.state_names
     z, theta, u = (xs[:, names.index(n)] for n in ("z", "theta", "u"))
-    assert msg == "completed"
+    assert outcome.status == "completed"
     assert z.max() - 20.0 <= max_overshoot
     settle = settling_time(t, z, 20.0, 0.2)
     assert settle <= max_settle
@@ -99,11 +99,11 @@ def test_pitch_step_of_10_deg_nose_down_at_0_7_m_s(hug_long, actuator, max_overs
     pitch = PitchAutopilot.for_operating_point(op, actuator)
     speed = SpeedAutopilot.for_operating_point(op)
     ref = math.radians(-10.0)
-    t, xs, us, msg = simulate_sampled(
+    t, xs, us, outcome = simulate_sampled(
         hug_long, lambda t, x, dt: {**pitch.command(ref, x, dt), **speed.command(0.7, x, dt)},
         150.0, op.x, sample_s=0.2, base=trim_inputs(op))
     theta = np.degrees(xs[:, hug_long.state_names.index("theta")])
-    assert msg == "completed"
+    assert outcome.status == "completed"
     assert -10.0 - theta.min() <= max_overshoot_deg
     assert settling_time(t, theta, -10.0, 0.2) <= max_settle  # within 2 %
     assert abs(theta[-1] + 10.0) < 0.01
@@ -115,10 +115,10 @@ def test_depth_by_buoyancy_while_hovering(hug_long):
     depth = DepthAutopilot(hug_long, "buoyancy_change")
     x0 = np.zeros(hug_long.n_states)
     x0[hug_long.state_names.index("z")] = 10.0
-    t, xs, us, msg = simulate_sampled(hug_long, lambda t, x, dt: depth.command(12.0, x, dt),
+    t, xs, us, outcome = simulate_sampled(hug_long, lambda t, x, dt: depth.command(12.0, x, dt),
                                       200.0, x0, sample_s=0.5)
     z = xs[:, hug_long.state_names.index("z")]
-    assert msg == "completed"
+    assert outcome.status == "completed"
     assert z.max() - 12.0 <= 0.15  # measured 0.111 m
     assert settling_time(t, z, 12.0, 0.2) <= 50.0  # measured 41.5 s
     assert abs(z[-1] - 12.0) < 0.05  # measured 0.031 m at 200 s (the integral's slow tail)
@@ -136,11 +136,11 @@ def test_speed_step_from_0_5_to_0_7_m_s(hug_long):
     def law(t, x, dt):
         return {**depth.command(10.0, x, dt), **speed.command(0.7 if t >= 10.0 else 0.5, x, dt)}
 
-    t, xs, us, msg = simulate_sampled(hug_long, law, 150.0, start(op, z=10.0), sample_s=0.2,
+    t, xs, us, outcome = simulate_sampled(hug_long, law, 150.0, start(op, z=10.0), sample_s=0.2,
                                       base=trim_inputs(op))
     u = xs[:, hug_long.state_names.index("u")]
     z = xs[:, hug_long.state_names.index("z")]
-    assert msg == "completed"
+    assert outcome.status == "completed"
     after = t >= 10.0
     settle = settling_time(t[after], u[after], 0.7, 0.02 * 0.7)
     assert settle - 10.0 <= 15.0  # measured 12.0 s after the step
@@ -170,10 +170,10 @@ def fly_heading(model, psi0_deg, psi_ref_deg, sample_s, duration=60.0):
 def test_heading_change_of_30_deg(hug_6dof, sample_s, max_settle):
     """ACCEPTANCE (issue 6): a 30 deg heading change at 0.7 m/s settles within 2 deg
     (measured 11.8 s at 0.2 s, 13.0 s at 1 s), without overshoot, depth held."""
-    t, xs, us, msg = fly_heading(hug_6dof, 0.0, 30.0, sample_s)
+    t, xs, us, outcome = fly_heading(hug_6dof, 0.0, 30.0, sample_s)
     names = hug_6dof.state_names
     psi = np.degrees(xs[:, names.index("psi")])
-    assert msg == "completed"
+    assert outcome.status == "completed"
     assert settling_time(t, psi, 30.0, 2.0) <= max_settle
     assert psi.max() <= 30.5  # measured: no overshoot
     assert abs(psi[-1] - 30.0) < 0.1
@@ -186,9 +186,9 @@ def test_heading_change_of_30_deg(hug_6dof, sample_s, max_settle):
 
 def test_heading_turns_the_short_way_across_180_deg(hug_6dof):
     """From +170 deg to -170 deg is a 20 deg turn to starboard through 180, not 340 deg."""
-    t, xs, us, msg = fly_heading(hug_6dof, 170.0, -170.0, 0.5)
+    t, xs, us, outcome = fly_heading(hug_6dof, 170.0, -170.0, 0.5)
     psi = np.degrees(xs[:, hug_6dof.state_names.index("psi")])  # continuous, not wrapped
-    assert msg == "completed"
+    assert outcome.status == "completed"
     assert psi.min() >= 170.0 - 0.5 and psi.max() <= 190.5
     error = np.degrees([wrap_angle(math.radians(p + 170.0)) for p in psi])
     assert settling_time(t, error, 0.0, 2.0) <= 12.0  # measured 10.0 s
@@ -231,9 +231,9 @@ def test_anti_windup_speed_recovers_at_once_after_saturation(hug_long):
             integral.append(speed.pid.integral)
             return c
 
-        t, xs, us, msg = simulate_sampled(hug_long, law, 300.0, start(op, z=10.0),
+        t, xs, us, outcome = simulate_sampled(hug_long, law, 300.0, start(op, z=10.0),
                                           sample_s=0.2, base=trim_inputs(op))
-        assert msg == "completed"
+        assert outcome.status == "completed"
         after = t >= 100.0
         u = xs[:, hug_long.state_names.index("u")]
         return (settling_time(t[after], u[after], 0.7, 0.014) - 100.0,
@@ -261,9 +261,9 @@ def test_anti_windup_depth_pitch_limit(hug_long):
             integral.append(depth.pid.integral)
             return {**depth.command(20.0, x, dt), **speed.command(0.7, x, dt)}
 
-        t, xs, us, msg = simulate_sampled(hug_long, law, 300.0, start(op, z=10.0),
+        t, xs, us, outcome = simulate_sampled(hug_long, law, 300.0, start(op, z=10.0),
                                           sample_s=0.2, base=trim_inputs(op))
-        assert msg == "completed"
+        assert outcome.status == "completed"
         z = xs[:, hug_long.state_names.index("z")]
         peaks.append((z.max() - 20.0, np.abs(integral).max()))
     (overshoot, integral), (naive_overshoot, naive_integral) = peaks

@@ -36,9 +36,9 @@ def test_holds_depth_through_a_1_N_buoyancy_loss(hug_long, design):
     def law(t, x, dt):
         return dict(ctrl.commands(x), buoyancy_change=-1.0 if t >= 50.0 else 0.0)
 
-    t, xs, us, msg = simulate_sampled(hug_long, law, 250.0, op.x, sample_s=0.2)
+    t, xs, us, outcome = simulate_sampled(hug_long, law, 250.0, op.x, sample_s=0.2)
     z = xs[:, hug_long.state_names.index("z")]
-    assert msg == "completed"
+    assert outcome.status == "completed"
     assert np.max(np.abs(z)) < 0.5
     thrust = us[:, hug_long.input_names.index("thrust")]
     assert np.all((thrust >= 0.0) & (thrust <= 1.0))  # commands clipped to the limits

@@ -41,10 +41,10 @@ def test_bad_settings_are_refused():
 
 def test_sampled_loop_with_a_constant_law_is_the_open_loop_run(hug_long):
     """The zero-order hold of a constant command is the open-loop run, sample by sample."""
-    t, xs, us, msg = simulate_sampled(hug_long, lambda t, x, dt: {"thrust": 0.6}, 50.0,
+    t, xs, us, outcome = simulate_sampled(hug_long, lambda t, x, dt: {"thrust": 0.6}, 50.0,
                                       sample_s=0.5)
     ref = simulate(hug_long, Inputs(thrust=0.6), 50.0, dt_s=0.5, rtol=1e-9, atol=1e-12)
-    assert msg == "completed" and t.size == ref.t.size
+    assert outcome.status == "completed" and t.size == ref.t.size
     np.testing.assert_allclose(xs, ref.states, atol=2e-6)
 
 
@@ -59,11 +59,11 @@ def test_pitch_autopilot_step_of_10_deg(hug, hug_long, backend):
     pid = PID(kp=-0.2, ki=-0.003, kd=-2.0, output_min=hug.moving_mass.stroke_min_m,
               output_max=hug.moving_mass.stroke_max_m, derivative_tau_s=0.2, bias=bias)
     i = hug_long.state_names.index("theta")
-    t, xs, us, msg = simulate_sampled(
+    t, xs, us, outcome = simulate_sampled(
         hug_long, lambda t, x, dt: {"mass_shift": pid.update(setpoint, x[i], dt)}, 200.0,
         sample_s=0.2, backend=backend)
     theta = np.degrees(xs[:, i])
-    assert msg == "completed"
+    assert outcome.status == "completed"
     assert (theta.max() - 10.0) / 10.0 <= 0.10
     outside = np.flatnonzero(np.abs(theta - 10.0) > 0.2)
     assert outside.size and t[outside[-1] + 1] < 150.0  # settled within 2 % for the rest
@@ -84,7 +84,7 @@ def test_both_paths_fly_the_same_sampled_loop(hug_long):
             hug_long, lambda t, x, dt, pid=pid: {"mass_shift": pid.update(0.1, x[i], dt)},
             60.0, sample_s=0.5, rtol=1e-9, atol=1e-12, backend=backend))
     (t1, x1, u1, m1), (t2, x2, u2, m2) = runs
-    assert m1 == m2 == "completed"
+    assert m1.status == m2.status == "completed"
     np.testing.assert_allclose(x1, x2, atol=1e-7)
     np.testing.assert_allclose(u1, u2, atol=1e-7)
     with pytest.raises(ValueError, match="backend = 'fortran'"):
@@ -94,8 +94,8 @@ def test_both_paths_fly_the_same_sampled_loop(hug_long):
 def test_sampled_loop_reports_divergence_and_limits(printed, hug_long):
     from hugsim import GliderModel, InputLimitError
     model = GliderModel(printed, "longitudinal")
-    t, xs, us, msg = simulate_sampled(model, lambda t, x, dt: {"thrust": 1.0}, 60.0,
+    t, xs, us, outcome = simulate_sampled(model, lambda t, x, dt: {"thrust": 1.0}, 60.0,
                                       sample_s=0.5)
-    assert msg.startswith("diverged") and t[-1] < 60.0 and np.all(np.isfinite(xs))
+    assert outcome.status == "diverged" and t[-1] < 60.0 and np.all(np.isfinite(xs))
     with pytest.raises(InputLimitError, match="elevator"):
         simulate_sampled(hug_long, lambda t, x, dt: {"elevator": 1.0}, 5.0, sample_s=0.5)

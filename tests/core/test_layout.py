@@ -3,8 +3,8 @@
 import numpy as np
 
 from hugsim.core import layout as L
+from hugsim.core.layout import ADDED_MASS_NAMES, DAMPING_TERMS
 from hugsim.model import pack_parameters
-from hugsim.params.vehicle import ADDED_MASS_NAMES, DAMPING_TERMS
 
 BLOCKS = {"P_ADDED_MASS": 36, "P_DAMPING": L.N_DAMPING, "P_ACT_LO": L.N_ACTUATORS,
           "P_ACT_HI": L.N_ACTUATORS, "P_ACT_TAU": L.N_ACTUATORS, "P_ACT_RATE": L.N_ACTUATORS}
@@ -24,7 +24,7 @@ def test_parameter_slots_are_distinct_and_in_range():
     distinct, and together fill 0 .. N_PARAMS - 1."""
     slots = []
     for name in dir(L):
-        if not name.startswith("P_"):
+        if not name.startswith("P_") or name == "P_LIFT_DRAG":  # the block of P_KD0 .. P_KMY
             continue
         start = getattr(L, name)
         slots += range(start, start + BLOCKS.get(name, 1))

@@ -9,6 +9,7 @@ import pytest
 from hugsim import GliderModel, Inputs, Schedule, SimResult, simulate
 from hugsim.analysis import trim_level_flight
 from hugsim.energy import bladder_volume_m3, energy_budget
+from hugsim.outcome import Outcome
 
 
 def scripted(model, t, z, buoyancy):
@@ -17,8 +18,9 @@ def scripted(model, t, z, buoyancy):
     states[:, model.state_names.index("z")] = z
     inputs = np.zeros((t.size, model.n_inputs))
     inputs[:, model.input_names.index("buoyancy_change")] = buoyancy
-    return SimResult(t=t, states=states, inputs=inputs, model=model, status="completed",
-                     message="scripted", t_final=float(t[-1]), x_final=states[-1], solver={})
+    return SimResult(t=t, states=states, inputs=inputs, model=model,
+                     outcome=Outcome.completed(float(t[-1])), t_final=float(t[-1]),
+                     x_final=states[-1], solver={})
 
 
 def test_pump_energy_at_fixed_depths_is_the_hydraulic_work(hug_long):

@@ -1,7 +1,7 @@
-"""Ensembles: parameter paths, run definitions, the parallel kernel and the four backends.
+"""Ensembles: parameter paths, run definitions, the parallel kernel and the four executors.
 
 The compiled kernel is checked against hugsim.simulate run by run (an independent path
-that shares only the integrator), every backend against every other, and thread or
+that shares only the integrator), every executor against every other, and thread or
 worker counts against each other bit for bit. Runs are short (200-300 s at dt 1 s).
 """
 
@@ -46,6 +46,21 @@ def mixed_runs(hug):
     ]
 
 
+def many(vehicle, kind, inputs, duration_s, runs, *, x0=None, dt_s=1.0, events=(),
+         actuators=False, free_surface=False, current_ms=(0.0, 0.0, 0.0), rtol=1e-6,
+         atol=1e-9, max_step=math.inf, guard=hugsim.DivergenceGuard(), **options):
+    """simulate_many of the nominal problem these arguments describe (x0: one state for
+    the problem, or per-run states for simulate_many)."""
+    model = GliderModel(vehicle, kind, actuators=actuators, free_surface=free_surface,
+                        current_ms=current_ms)
+    single = x0 is not None and np.ndim(x0) == 1
+    problem = hugsim.Problem(model, inputs, duration_s, x0 if single else None, dt_s=dt_s,
+                             events=tuple(events), guard=guard)
+    return E.simulate_many(problem, runs, solver=hugsim.Dopri5(rtol=rtol, atol=atol,
+                                                                max_step=max_step),
+                           x0=None if single else x0, **options)
+
+
 def numeric(ds):
     return ds.drop_vars([k for k in STRINGS if k in ds])
 
@@ -69,7 +84,7 @@ def assert_bitwise(a, b):
 @pytest.fixture(scope="module")
 def mixed(hug, inputs, mixed_runs):
     """The mixed sweep on the compiled kernel, 6-DOF, with trajectories and a depth stop."""
-    return E.simulate_many(hug, "6dof", inputs, DURATION, mixed_runs, backend="compiled",
+    return many(hug, "6dof", inputs, DURATION, mixed_runs, executor="compiled",
                            events=[hugsim.depth_reached(3.0)], trajectories=True)
 
 
@@ -239,7 +254,7 @@ def test_per_run_initial_states(hug, inputs, kind):
     if kind == "6dof":
         x0[:, names.index("psi")] = [0.0, 0.5, -1.0]
         x0[:, names.index("v")] = [0.0, 0.1, -0.2]
-    ds = E.simulate_many(hug, kind, inputs, DURATION, runs, x0=x0, backend="compiled",
+    ds = many(hug, kind, inputs, DURATION, runs, x0=x0, executor="compiled",
                          trajectories=True)
     np.testing.assert_array_equal(ds.trajectory[:, 0, :], x0)
     for r in range(3):
@@ -250,14 +265,14 @@ def test_per_run_initial_states(hug, inputs, kind):
         assert float(ds.horizontal_distance[2]) > abs(float(ds.x_displacement[2])) + 10
 
 
-@pytest.mark.parametrize("backend", ["compiled", "serial"])
-def test_ensemble_with_actuator_dynamics_and_free_surface(hug, inputs, backend):
+@pytest.mark.parametrize("executor", ["compiled", "serial"])
+def test_ensemble_with_actuator_dynamics_and_free_surface(hug, inputs, executor):
     """actuators=True, free_surface=True: the runs carry the five actuator states (at rest
     at zero when x0 is None) and equal single simulations of that model, on the parallel
     kernel and on the serial loop; the pump rate (a varied parameter) shows in the
     trajectories as the closed form of the rate-limited lag says."""
     runs = E.grid({"actuators.pump_rate_L_per_s": [0.01, 0.005]})
-    ds = E.simulate_many(hug, "longitudinal", inputs, DURATION, runs, backend=backend,
+    ds = many(hug, "longitudinal", inputs, DURATION, runs, executor=executor,
                          trajectories=True, actuators=True, free_surface=True)
     model = GliderModel(hug, "longitudinal", actuators=True, free_surface=True)
     assert list(ds.state.values) == list(model.state_names)
@@ -288,32 +303,32 @@ def test_results_do_not_depend_on_threads_or_jobs(hug, inputs):
     old = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
-        one = E.simulate_many(hug, "6dof", inputs, DURATION, runs, backend="compiled")
+        one = many(hug, "6dof", inputs, DURATION, runs, executor="compiled")
         numba.set_num_threads(2)
-        two = E.simulate_many(hug, "6dof", inputs, DURATION, runs, backend="compiled")
+        two = many(hug, "6dof", inputs, DURATION, runs, executor="compiled")
     finally:
         numba.set_num_threads(old)
     assert_bitwise(one, two)
-    p1 = E.simulate_many(hug, "6dof", inputs, DURATION, runs[:8], backend="processes",
+    p1 = many(hug, "6dof", inputs, DURATION, runs[:8], executor="processes",
                          n_jobs=1)
-    p2 = E.simulate_many(hug, "6dof", inputs, DURATION, runs[:8], backend="processes",
+    p2 = many(hug, "6dof", inputs, DURATION, runs[:8], executor="processes",
                          n_jobs=2, chunk_size=3)
     assert_bitwise(p1, p2)
     assert_same(p1, one.isel(run=slice(0, 8)), rtol=1e-12)
 
 
-# --- backends -----------------------------------------------------------------------------
+# --- executors -----------------------------------------------------------------------------
 
-def test_all_backends_give_the_same_dataset(hug, inputs, mixed, mixed_runs):
+def test_all_executors_give_the_same_dataset(hug, inputs, mixed, mixed_runs):
     distributed = pytest.importorskip("distributed")
     kw = dict(events=[hugsim.depth_reached(3.0)], trajectories=True)
-    serial = E.simulate_many(hug, "6dof", inputs, DURATION, mixed_runs, backend="serial", **kw)
-    procs = E.simulate_many(hug, "6dof", inputs, DURATION, mixed_runs, backend="processes",
+    serial = many(hug, "6dof", inputs, DURATION, mixed_runs, executor="serial", **kw)
+    procs = many(hug, "6dof", inputs, DURATION, mixed_runs, executor="processes",
                             n_jobs=2, **kw)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
-        dask = E.simulate_many(hug, "6dof", inputs, DURATION, mixed_runs, backend="dask",
+        dask = many(hug, "6dof", inputs, DURATION, mixed_runs, executor="dask",
                                client=client, chunk_size=2, **kw)
     for other in (procs, dask, mixed):
         assert_same(serial, other)
@@ -349,31 +364,31 @@ def test_elevator_moment_sweep_diverges_only_at_the_extreme(hug):
     runs = [{"elevator.moment_coefficient": f * hug.elevator.moment_coefficient}
             for f in (1.0, 10.0, 100.0, 1000.0)]
     kw = dict(guard=hugsim.DivergenceGuard(max_rate_rads=2 * math.pi))
-    ds = E.simulate_many(hug, "longitudinal", inputs, DURATION, runs, backend="compiled", **kw)
+    ds = many(hug, "longitudinal", inputs, DURATION, runs, executor="compiled", **kw)
     assert list(ds.status.values) == ["completed"] * 3 + ["diverged"]
     assert ds.reason[3] == "rate" and "angular rate q" in str(ds.message[3])
-    assert_same(ds, E.simulate_many(hug, "longitudinal", inputs, DURATION, runs,
-                                    backend="serial", **kw))
+    assert_same(ds, many(hug, "longitudinal", inputs, DURATION, runs,
+                                    executor="serial", **kw))
 
 
 def test_structural_errors_raise_before_any_run(hug, inputs):
     with pytest.raises(ValueError, match=r"damping\.X_uuu"):
-        E.simulate_many(hug, "6dof", inputs, DURATION, [{}, {"damping.X_uuu": 1.0}],
-                        backend="serial")
-    with pytest.raises(ValueError, match="backend = 'gpu' is not one of serial, processes"):
-        E.simulate_many(hug, "6dof", inputs, DURATION, [{}], backend="gpu")
+        many(hug, "6dof", inputs, DURATION, [{}, {"damping.X_uuu": 1.0}],
+                        executor="serial")
+    with pytest.raises(ValueError, match="executor = 'gpu' is not one of serial, processes"):
+        many(hug, "6dof", inputs, DURATION, [{}], executor="gpu")
     with pytest.raises(ValueError, match="needs client="):
-        E.simulate_many(hug, "6dof", inputs, DURATION, [{}], backend="dask")
+        many(hug, "6dof", inputs, DURATION, [{}], executor="dask")
     with pytest.raises(ValueError, match=r"x0 must be"):
-        E.simulate_many(hug, "6dof", inputs, DURATION, [{}, {}], x0=np.zeros((3, 12)))
+        many(hug, "6dof", inputs, DURATION, [{}, {}], x0=np.zeros((3, 12)))
 
 
 def test_surge_speed_follows_thrust_balance(hug):
     """Full thrust T against quadratic drag X_uu u|u|: terminal surge sqrt(T / |X_uu|)."""
     thrusts = [1.0, 2.0, 4.0, 5.555, 8.0]
     inputs = hugsim.Inputs(thrust=1.0, buoyancy_change=-1.0, elevator=0.0)
-    ds = E.simulate_many(hug, "longitudinal", inputs, 300.0, E.grid(
-        {"thruster.max_thrust_N": thrusts}), backend="compiled")
+    ds = many(hug, "longitudinal", inputs, 300.0, E.grid(
+        {"thruster.max_thrust_N": thrusts}), executor="compiled")
     expected = np.sqrt(np.array(thrusts) / abs(hug.damping.coefficients["X_uu"]))
     np.testing.assert_allclose(ds.max_surge_speed, expected, rtol=0.01)
     assert np.all(np.diff(ds.max_surge_speed) > 0)
@@ -388,12 +403,12 @@ def test_trajectory_size_is_announced(hug, inputs, monkeypatch, caplog):
     monkeypatch.setattr(runner, "TRAJECTORY_WARN_BYTES", 1000)
     with caplog.at_level("INFO", logger="hugsim.ensemble"), \
             pytest.warns(E.EnsembleSizeWarning, match=r"2 runs x 11 times x 6 states"):
-        E.simulate_many(hug, "longitudinal", inputs, 10.0, [{}, {}], backend="serial",
+        many(hug, "longitudinal", inputs, 10.0, [{}, {}], executor="serial",
                         trajectories=True)
     assert "2 runs x 11 times x 6 states" in caplog.text
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        E.simulate_many(hug, "longitudinal", inputs, 10.0, [{}, {}], backend="serial")
+        many(hug, "longitudinal", inputs, 10.0, [{}, {}], executor="serial")
 
 
 # --- sweep files --------------------------------------------------------------------------
@@ -406,7 +421,7 @@ scenario = "paper-thruster"
 duration_s = 200.0
 runs = 3
 seed = 11
-backend = "compiled"
+executor = "compiled"
 
 [grid]
 "thruster.max_thrust_N" = [4.0, 5.555]
@@ -437,11 +452,13 @@ dt_s = 1.0
      "{kind = 'relative_uniform', nominal_fraction = 0.2}\n", r"\[random\] needs sweep\.runs"),
     ("[sweep]\nscenario = 'paper-thruster'\n[grid]\n'damping.Xuu' = [1.0]\n",
      r"damping\.Xuu.*valid paths"),
-    ("[sweep]\nscenario = 'paper-thruster'\nbackend = 'mpi'\n",
-     r"sweep\.backend = 'mpi' is not one of"),
+    ("[sweep]\nscenario = 'paper-thruster'\nexecutor = 'mpi'\n",
+     r"sweep\.executor = 'mpi' is not one of"),
+    ("[sweep]\nscenario = 'paper-thruster'\nbackend = 'serial'\n",
+     r"sweep\.backend is now sweep\.executor"),
     ("[sweep]\nscenario = 'paper-thruster'\n[plots]\n", r"unknown section \[plots\]"),
-    ("[sweep]\nscenario = 'paper-thruster'\nscheduler = 'tcp://x:1'\nbackend = 'serial'\n",
-     r"scheduler is used only with backend = 'dask'"),
+    ("[sweep]\nscenario = 'paper-thruster'\nscheduler = 'tcp://x:1'\nexecutor = 'serial'\n",
+     r"scheduler is used only with executor = 'dask'"),
 ])
 def test_sweep_config_errors_name_the_field(tmp_path, body, expected):
     config = tmp_path / "bad.toml"
@@ -450,14 +467,14 @@ def test_sweep_config_errors_name_the_field(tmp_path, body, expected):
         E.sweep_from_config(config)
 
 
-@pytest.mark.parametrize("backend", ["compiled", "serial"])
-def test_ensemble_in_a_current(hug, inputs, backend):
+@pytest.mark.parametrize("executor", ["compiled", "serial"])
+def test_ensemble_in_a_current(hug, inputs, executor):
     """current_ms applies to every run: each run's final position is the still-water run's
     plus current * duration, and its other states are unchanged."""
     runs = E.grid({"damping.X_uu": [-8.9, -12.0]})
     current = (0.1, 0.0, -0.02)
-    still = E.simulate_many(hug, "longitudinal", inputs, DURATION, runs, backend=backend)
-    moving = E.simulate_many(hug, "longitudinal", inputs, DURATION, runs, backend=backend,
+    still = many(hug, "longitudinal", inputs, DURATION, runs, executor=executor)
+    moving = many(hug, "longitudinal", inputs, DURATION, runs, executor=executor,
                              current_ms=current)
     assert json.loads(moving.attrs["current_ms"]) == list(current)
     shift = np.array([current[0] * DURATION, current[2] * DURATION, 0, 0, 0, 0])

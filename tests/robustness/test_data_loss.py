@@ -28,7 +28,7 @@ scenario = "paper-thruster"
 duration_s = {duration}
 runs = {runs}
 seed = 3
-backend = "serial"
+executor = "serial"
 [random]
 "damping.X_uu" = {{kind = "relative_uniform", nominal_fraction = 0.2}}
 [output]

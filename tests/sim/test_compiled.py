@@ -65,10 +65,11 @@ def test_rk4_needs_a_step_and_the_compiled_backend(hug_long):
 
 def test_dormand_prince_tableau_is_scipys():
     """The compiled path's tableau and dense-output matrix equal scipy's RK45 entry by entry
-    (the constants are written as exact fractions in hugsim.core.integrate)."""
+    (the constants are written as exact fractions in hugsim.core.tableaus)."""
     from scipy.integrate import RK45
 
-    from hugsim.core import integrate as I
-    for mine, ref in ((I.DP_A, RK45.A), (I.DP_B, RK45.B), (I.DP_C, RK45.C), (I.DP_E, RK45.E),
-                      (I.DP_P, RK45.P)):
+    from hugsim.core.tableaus import DORMAND_PRINCE_54 as DP
+    for mine, ref in ((DP.a[:, :5], RK45.A), (DP.b, RK45.B), (DP.c, RK45.C), (DP.e, RK45.E),
+                      (DP.p, RK45.P)):
         assert np.array_equal(mine, ref)
+    assert not DP.a[:, 5].any() and DP.error_order == RK45.error_estimator_order

@@ -101,7 +101,8 @@ def _mixed_inputs():
 
 def test_compiled_evaluator_agrees_with_inputs_evaluate():
     inputs = _mixed_inputs()
-    times, values, offsets, modes = inputs.pack()
+    packed = inputs.pack()
+    times, offsets = packed.times, packed.offsets
     assert offsets.shape == (len(INPUT_NAMES) + 1,) and offsets[-1] == times.size
     rng = np.random.default_rng(20231)
     knots = np.concatenate([s.times_s for s in inputs.schedules.values()])
@@ -110,7 +111,7 @@ def test_compiled_evaluator_agrees_with_inputs_evaluate():
     out = np.empty(len(INPUT_NAMES))
     expected = inputs.evaluate(ts)
     for k, t in enumerate(ts):
-        evaluate_schedules(t, t, times, values, offsets, modes, out)
+        evaluate_schedules(t, t, packed, out)
         np.testing.assert_allclose(out, expected[k], rtol=0, atol=1e-15,
                                    err_msg=f"t = {t!r}")
 
@@ -121,7 +122,7 @@ def test_compiled_evaluator_holds_previous_channels_at_t_hold():
     packed = inputs.pack()
     out = np.empty(len(INPUT_NAMES))
     # a stage exactly at the breakpoint t = 100 of the segment [60, 100]: hold = 80
-    evaluate_schedules(100.0, 80.0, *packed, out)
+    evaluate_schedules(100.0, 80.0, packed, out)
     assert out[INPUT_NAMES.index("buoyancy_change")] == -1.0    # not yet the new +1
     expected_shift = 0.05 + (100.0 - 60.0) / (300.0 - 60.0) * (0.0 - 0.05)
     assert out[INPUT_NAMES.index("mass_shift")] == pytest.approx(expected_shift, abs=1e-15)

@@ -11,6 +11,7 @@ import pytest
 import xarray as xr
 
 from hugsim import Inputs, SimResult, simulate
+from hugsim.outcome import Outcome
 from hugsim.scenario import run_scenario
 
 LONG = ("x", "z", "theta", "u", "w", "q")
@@ -26,7 +27,7 @@ def _fake_result(model, states, t=None):
     states = np.asarray(states, dtype=float)
     t = np.arange(len(states), dtype=float) if t is None else np.asarray(t, dtype=float)
     return SimResult(t=t, states=states, inputs=np.zeros((len(t), 7)), model=model,
-                     status="completed", message="completed", t_final=float(t[-1]),
+                     outcome=Outcome.completed(float(t[-1])), t_final=float(t[-1]),
                      x_final=states[-1].copy(), solver={})
 
 

@@ -8,6 +8,7 @@ import re
 import numpy as np
 import pytest
 
+import hugsim
 from hugsim import (
     DivergenceGuard,
     InputLimitError,
@@ -375,7 +376,7 @@ def test_bad_arguments_name_the_argument(hug_long, kwargs, name):
 
 
 def test_inputs_of_the_wrong_type(hug_long):
-    with pytest.raises(TypeError, match="inputs"):
+    with pytest.raises(hugsim.UserError, match="inputs"):
         simulate(hug_long, "thrust=1", 10.0)
 
 

@@ -8,9 +8,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hugsim import GliderModel, Inputs, simulate, simulate_many
+from hugsim import GliderModel, Inputs, Problem, simulate, simulate_many
 from hugsim.core.rhs import submerged_fraction
-from hugsim.simulate import bind_event, depth_reached, surfaced
+from hugsim.events import bind_event, depth_reached, surfaced
 
 BACKENDS = ("scipy", "compiled")
 
@@ -69,12 +69,12 @@ def test_depth_event_with_actuator_states(hug, backend):
     assert r.x_final[model.state_names.index("z")] == pytest.approx(5.0, abs=1e-6)
 
 
-@pytest.mark.parametrize("backend", ["serial", "compiled"])
-def test_ensemble_runs_fire_the_free_surface_event(hug, backend):
-    ds = simulate_many(hug, "longitudinal", Inputs(buoyancy_change=1.0), 600.0,
-                       [{}, {"vehicle.diameter_m": 0.4}], x0=_from_depth(
-                           GliderModel(hug, "longitudinal"), 5.0),
-                       dt_s=1.0, backend=backend, events=[surfaced()], free_surface=True)
+@pytest.mark.parametrize("executor", ["serial", "compiled"])
+def test_ensemble_runs_fire_the_free_surface_event(hug, executor):
+    model = GliderModel(hug, "longitudinal", free_surface=True)
+    problem = Problem(model, Inputs(buoyancy_change=1.0), 600.0, _from_depth(model, 5.0),
+                      dt_s=1.0, events=(surfaced(),))
+    ds = simulate_many(problem, [{}, {"vehicle.diameter_m": 0.4}], executor=executor)
     assert list(ds["status"].values) == ["event", "event"]
     # the larger hull breaks the surface deeper down, so earlier
     t_final = ds["t_final"].values

@@ -19,8 +19,9 @@ import numpy as np
 from scipy.optimize import least_squares, minimize_scalar
 
 from ..core.rhs import hydrodynamic_forces
-from ..inputs import LIMIT_FIELDS, Inputs
+from ..inputs import Inputs
 from ..model import GliderModel
+from ..params.vehicle import INPUT_LIMIT_FIELDS
 
 STEADY_STATES = ("u", "v", "w", "p", "q", "r", "phi", "theta")
 OUTPUT_NAMES = ("speed", "angle_of_attack", "flight_path_angle", "turn_rate")
@@ -241,7 +242,7 @@ def _check_input_limits(model, u, names, label, free=()):
         unit = "" if unit == "1" else f" {unit}"
         needs = "it needs" if name in free else "the fixed input"
         raise TrimError(f"{label} is infeasible: {needs} {name} = {shown:.6g}{unit}{extra}, "
-                        f"beyond the limit {b:.6g}{unit} ({LIMIT_FIELDS[name]}) by "
+                        f"beyond the limit {b:.6g}{unit} ({INPUT_LIMIT_FIELDS[name]}) by "
                         f"{excess:.4g}{unit}")
 
 

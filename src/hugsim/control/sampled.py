@@ -14,11 +14,15 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from ..compiled import _TABLEAU, run_outcome
-from ..core import integrate as I
+from ..core import integrate as K
 from ..core.layout import N_INPUTS
+from ..core.records import Schedule, Span, Stops
+from ..errors import UserError
 from ..inputs import Inputs
-from ..simulate import DivergenceGuard, simulate
+from ..outcome import Outcome, kernel_outcome
+from ..problem import DivergenceGuard, Problem
+from ..solve import solve
+from ..solvers import Dopri5, Scipy
 
 BACKENDS = ("compiled", "scipy")
 
@@ -30,14 +34,19 @@ class HoldStepper:
     def __init__(self, model, *, rtol: float = 1e-6, atol: float = 1e-9,
                  guard: DivergenceGuard | None = None, backend: str = "compiled"):
         if backend not in BACKENDS:
-            raise ValueError(f"backend = {backend!r} is not one of {', '.join(BACKENDS)}")
+            raise UserError(f"backend = {backend!r} is not one of {', '.join(BACKENDS)}")
         self.model = model
         self.backend = backend
         self.guard = guard or DivergenceGuard()
-        self.rtol, self.atol = rtol, atol
+        self.solver = (Dopri5 if backend == "compiled" else Scipy)(rtol=rtol, atol=atol)
         limits = model.input_limits()
         self._lo = np.array([limits[k][0] for k in model.input_names]) - 1e-12
         self._hi = np.array([limits[k][1] for k in model.input_names]) + 1e-12
+        # the kernel records that do not change from one hold to the next
+        self._tableau, self._control = self.solver.kernel() if backend == "compiled" else (
+            None, None)
+        self._guard = self.guard.record()
+        self._stops = Stops(math.nan, False)
         # one knot per input channel: the held command
         self._times = np.zeros(N_INPUTS)
         self._offsets = np.arange(N_INPUTS + 1, dtype=np.int64)
@@ -54,29 +63,25 @@ class HoldStepper:
             Inputs(dict(commands)).check_limits(self.model)  # raises, naming the input
         return u
 
-    def advance(self, t: float, x: np.ndarray, u: np.ndarray, hold_s: float):
-        """(state at t + hold_s, None), or (None, the divergence message)."""
+    def advance(self, t: float, x: np.ndarray, u: np.ndarray,
+                hold_s: float) -> tuple[np.ndarray | None, Outcome | None]:
+        """(state at t + hold_s, None), or (None, the divergence's outcome, in the run's
+        time)."""
         if self.backend == "scipy":
             held = Inputs(dict(zip(self.model.input_names, u, strict=True)))
-            res = simulate(self.model, held, hold_s, x, dt_s=hold_s, rtol=self.rtol,
-                           atol=self.atol, guard=self.guard, backend="scipy")
+            res = solve(Problem(self.model, held, hold_s, x, dt_s=hold_s, guard=self.guard),
+                        self.solver)
             if res.status == "diverged":
-                return None, f"in the hold from t = {t:.6g} s (times from there): " \
-                    + res.message
+                return None, res.outcome.shifted(t)
             return np.array(res.x_final, dtype=float), None
         span = np.array([0.0, hold_s])
-        A, B, C, E, P = _TABLEAU
-        (status, why, _, n_out, t_final, y_final, t_event, _, _, _,
-         y_bad) = I.integrate_dp54(self.model.kernel_kind, x, span, span, self._times, u,
-                                   self._offsets, self._modes, self.model.params, self.rtol,
-                                   self.atol, 1e300, self.guard.max_speed_ms,
-                                   self.guard.max_rate_rads,
-                                   math.nan, False, A, B, C, E, P, self._out)
-        if status != I.RUN_COMPLETED:
-            _, message = run_outcome(status, why, n_out, t + t_final, t + t_event, y_bad,
-                                     self.model.state_names, self.guard, {})
-            return None, message
-        return np.array(y_final, dtype=float), None
+        o = K.integrate(self.model.kernel_kind, self.model.params,
+                        np.ascontiguousarray(x, dtype=float), Span(span, span),
+                        Schedule(self._times, u, self._offsets, self._modes), self._tableau,
+                        self._control, self._guard, self._stops, self._out)
+        if o.status != K.RUN_COMPLETED:
+            return None, kernel_outcome(o, self.model.state_names, self.guard, {}).shifted(t)
+        return np.array(o.y_final, dtype=float), None
 
 
 def simulate_sampled(model, law: Callable[[float, np.ndarray, float], Mapping[str, float]],
@@ -95,13 +100,13 @@ def simulate_sampled(model, law: Callable[[float, np.ndarray, float], Mapping[st
 
     Returns
     -------
-    (t, states, inputs, message)
+    (t, states, inputs, outcome)
         The sample times, the states at them, the commands held from each of them, and
-        ``"completed"`` or the divergence message (the arrays then stop at the last valid
-        sample).
+        the :class:`~hugsim.outcome.Outcome` (completed, or the divergence; the arrays
+        then stop at the last valid sample).
     """
     if not (sample_s > 0 and duration_s > 0):
-        raise ValueError(f"sample_s = {sample_s} and duration_s = {duration_s} must be > 0")
+        raise UserError(f"sample_s = {sample_s} and duration_s = {duration_s} must be > 0")
     stepper = HoldStepper(model, rtol=rtol, atol=atol, guard=guard, backend=backend)
     n = int(round(duration_s / sample_s))
     x = model.initial_state() if x0 is None else np.array(x0, dtype=float)
@@ -113,10 +118,10 @@ def simulate_sampled(model, law: Callable[[float, np.ndarray, float], Mapping[st
         commands.update(law(t, x, sample_s))
         u = stepper.command_vector(commands)
         us.append(u)
-        x, message = stepper.advance(t, x, u, sample_s)
+        x, failure = stepper.advance(t, x, u, sample_s)
         if x is None:
-            return np.array(ts), np.array(xs), np.array(us[:len(ts)]), message
+            return np.array(ts), np.array(xs), np.array(us[:len(ts)]), failure
         ts.append(t + sample_s)
         xs.append(x)
     us.append(u.copy())
-    return np.array(ts), np.array(xs), np.array(us), "completed"
+    return np.array(ts), np.array(xs), np.array(us), Outcome.completed(ts[-1])

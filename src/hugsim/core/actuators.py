@@ -9,6 +9,7 @@ import numpy as np
 from numba import njit
 
 from . import layout as L
+from .records import Wrench
 
 
 @njit(cache=True)
@@ -32,7 +33,7 @@ def control_forces(u, v, w, inputs, prm):
     m = prm[L.P_MDE] * vb2 * de + prm[L.P_ZT] * thrust
     n = (prm[L.P_NDR] * vb2 * dr - prm[L.P_YT] * thrust
          + prm[L.P_X_STERN] * stern + prm[L.P_X_BOW] * bow)
-    return x, y, z, k, m, n
+    return Wrench(x, y, z, k, m, n)
 
 
 @njit(cache=True)

@@ -2,7 +2,7 @@
 
 Each run r integrates the same scheduled inputs with its own parameter vector
 ``params[r]`` (layout in :mod:`hugsim.core.layout`) and initial state ``y0[r]`` by
-:func:`hugsim.core.integrate.integrate_dp54`, in a ``numba.prange`` loop over runs. A run
+:func:`hugsim.core.integrate.integrate`, in a ``numba.prange`` loop over runs. A run
 reads only its own row of every input and writes only its own row of every output, so
 the results do not depend on the number of threads or on which thread ran which run.
 
@@ -31,7 +31,8 @@ from math import hypot, nan, sqrt
 import numpy as np
 from numba import njit, prange
 
-from .integrate import integrate_dp54
+from . import layout as L
+from .integrate import integrate
 from .rhs import KIND_6DOF
 
 # metric slots of the (R, N_METRICS) output array
@@ -50,9 +51,9 @@ def trajectory_metrics(kind, grid, out, n_out, m):
     if n_out == 0:
         return
     if kind == KIND_6DOF:
-        ix, iy, iz, itheta, iu, iv, iw = 0, 1, 2, 4, 6, 7, 8
-    else:
-        ix, iy, iz, itheta, iu, iv, iw = 0, -1, 1, 2, 3, -1, 4
+        ix, iy, iz, itheta, iu, iv, iw = L.X_X, L.X_Y, L.X_Z, L.X_THETA, L.X_U, L.X_V, L.X_W
+    else:  # no y and v in the vertical plane
+        ix, iy, iz, itheta, iu, iv, iw = L.XL_X, -1, L.XL_Z, L.XL_THETA, L.XL_U, -1, L.XL_W
     best = 0
     vmax = -1.0
     path = 0.0
@@ -88,10 +89,8 @@ def trajectory_metrics(kind, grid, out, n_out, m):
 
 
 @njit(parallel=True, cache=True)
-def integrate_many(kind, params, y0, active, cuts, grid, times, values, offsets, modes, rtol,
-                   atol, max_step, max_speed, max_rate, depth_stop, stop_at_surface,
-                   A, B, C, E, P, trajectories, status, reason, index, n_out, t_final,
-                   y_final, t_event, y_bad, nfev, nsteps, nrejected, metrics):
+def integrate_many(kind, params, y0, active, span, schedule, tableau, control, guard, stops,
+                   trajectories, results):
     """Integrate R runs in parallel, one parameter vector and initial state per run.
 
     Parameters
@@ -104,30 +103,25 @@ def integrate_many(kind, params, y0, active, cuts, grid, times, values, offsets,
         One initial state per run.
     active : (R,) int64
         0 for a run to skip (its outputs are set to ``RUN_SKIPPED`` / NaN / 0).
-    cuts, grid, times, values, offsets, modes, rtol, atol, max_step, max_speed, max_rate, \
-depth_stop, stop_at_surface, A, B, C, E, P
-        As for :func:`hugsim.core.integrate.integrate_dp54`, shared by all runs.
+    span, schedule, tableau, control, guard, stops
+        As for :func:`hugsim.core.integrate.integrate`, shared by all runs.
     trajectories : (R, n_grid, n_states) or (0, n_grid, n_states) float64
-        Receives each run's states on ``grid`` when its first dimension is R (rows after
-        the run's last sample are left as they are); with first dimension 0 nothing is
-        stored and each run uses a scratch buffer of its own.
-    status, reason, index, n_out, nfev, nsteps, nrejected : (R,) int64
-        Outputs: run status (``RUN_*`` of :mod:`hugsim.core.integrate`), divergence reason
-        or event code, state index of the reason (-1 if none), number of output samples,
-        right-hand-side evaluations, accepted and rejected steps.
-    t_final, y_final : (R,) and (R, n_states) float64
-        Output: time [s] and state of the last valid state (the event state for a run
-        stopped by an event).
-    t_event, y_bad : (R,) and (R, n_states) float64
-        Output: the event time, or for a divergence the end of the rejected step and its
-        state (``integrate_dp54``'s ``t_event`` and ``y_bad``).
-    metrics : (R, N_METRICS) float64
-        Output: the metrics of the module docstring.
+        Receives each run's states on ``span.grid`` when its first dimension is R (rows
+        after the run's last sample are left as they are); with first dimension 0 nothing
+        is stored and each run uses a scratch buffer of its own.
+    results : BatchResults
+        Receives each run's :class:`~hugsim.core.records.Outcome` fields and the metrics
+        of the module docstring.
     """
+    grid = span.grid
     n_runs = params.shape[0]
     n_grid = grid.shape[0]
     n = y0.shape[1]
     store = trajectories.shape[0] == n_runs and n_runs > 0
+    # the output arrays as locals: numba's parfor lowering loses writes made through a
+    # tuple's fields inside prange (numba 0.68)
+    (status, reason, index, n_out, t_final, t_event, nfev, nsteps, nrejected, y_final, y_bad,
+     metrics) = results
     for r in prange(n_runs):
         if active[r] == 0:
             status[r] = RUN_SKIPPED
@@ -147,20 +141,18 @@ depth_stop, stop_at_surface, A, B, C, E, P
             out = trajectories[r]
         else:
             out = np.empty((n_grid, n))
-        (st, why, idx, k_out, tf, yf, te, n_f, n_s, n_r,
-         yb) = integrate_dp54(kind, y0[r], cuts, grid, times, values, offsets, modes,
-                               params[r], rtol, atol, max_step, max_speed, max_rate,
-                               depth_stop, stop_at_surface, A, B, C, E, P, out)
-        status[r] = st
-        reason[r] = why
-        index[r] = idx
-        n_out[r] = k_out
-        t_final[r] = tf
-        t_event[r] = te
+        o = integrate(kind, params[r], y0[r], span, schedule, tableau, control, guard, stops,
+                      out)
+        status[r] = o.status
+        reason[r] = o.reason
+        index[r] = o.index
+        n_out[r] = o.n_out
+        t_final[r] = o.t_final
+        t_event[r] = o.t_event
         for i in range(n):
-            y_final[r, i] = yf[i]
-            y_bad[r, i] = yb[i]
-        nfev[r] = n_f
-        nsteps[r] = n_s
-        nrejected[r] = n_r
-        trajectory_metrics(kind, grid, out, k_out, metrics[r])
+            y_final[r, i] = o.y_final[i]
+            y_bad[r, i] = o.y_bad[i]
+        nfev[r] = o.nfev
+        nsteps[r] = o.nsteps
+        nrejected[r] = o.nrejected
+        trajectory_metrics(kind, grid, out, o.n_out, metrics[r])

@@ -16,6 +16,7 @@ coefficient times its term (so dissipative coefficients are negative):
 from numba import njit
 
 from . import layout as L
+from .records import Wrench
 
 
 @njit(cache=True)
@@ -33,4 +34,4 @@ def damping_forces(u, v, w, p, q, r, prm):
          + prm[L.D_M_UW] * au * w + prm[L.D_M_UQ] * au * q)
     n = (prm[L.D_N_R] * r + prm[L.D_N_VV] * v * av + prm[L.D_N_RR] * r * ar
          + prm[L.D_N_UV] * au * v + prm[L.D_N_UR] * au * r)
-    return x, y, z, k, m, n
+    return Wrench(x, y, z, k, m, n)

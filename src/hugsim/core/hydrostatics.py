@@ -6,6 +6,8 @@ g(eta) is the left-hand-side vector: the force on the vehicle is -g(eta) (paper 
 import numpy as np
 from numba import njit
 
+from .records import Wrench
+
 
 @njit(cache=True)
 def restoring_vector(phi, theta, weight, buoyancy, xg, yg, zg, xb, yb, zb):
@@ -16,7 +18,7 @@ def restoring_vector(phi, theta, weight, buoyancy, xg, yg, zg, xb, yb, zb):
     mx = xg * weight - xb * buoyancy
     my = yg * weight - yb * buoyancy
     mz = zg * weight - zb * buoyancy
-    return (
+    return Wrench(
         wb * sth,
         -wb * cth * sphi,
         -wb * cth * cphi,

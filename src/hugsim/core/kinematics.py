@@ -8,6 +8,8 @@ transform, here ``euler_rate_matrix`` (paper note 17).
 import numpy as np
 from numba import njit
 
+from . import layout as L
+
 
 @njit(cache=True)
 def rotation_matrix(phi, theta, psi):
@@ -80,5 +82,6 @@ def ned_velocities(states):
     out = np.empty((n, 3))
     for i in range(n):
         s = states[i]
-        out[i, 0], out[i, 1], out[i, 2] = position_rates(s[3], s[4], s[5], s[6], s[7], s[8])
+        out[i, 0], out[i, 1], out[i, 2] = position_rates(s[L.X_PHI], s[L.X_THETA], s[L.X_PSI],
+                                                         s[L.X_U], s[L.X_V], s[L.X_W])
     return out

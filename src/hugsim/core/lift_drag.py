@@ -18,6 +18,7 @@ from math import asin, atan2, cos, sin, sqrt
 from numba import njit
 
 from . import layout as L
+from .records import Wrench
 
 
 @njit(cache=True)
@@ -25,7 +26,7 @@ def lift_drag_forces(u, v, w, prm):
     """[X, Y, Z, K, M, N] of the angle-of-attack model (zero at rest)."""
     v2 = u * u + v * v + w * w
     if v2 == 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return Wrench(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     speed = sqrt(v2)
     alpha = atan2(w, u)
     beta = asin(max(-1.0, min(1.0, v / speed)))
@@ -37,4 +38,4 @@ def lift_drag_forces(u, v, w, prm):
     k = prm[L.P_KMR] * beta * v2
     m = (prm[L.P_KM0] + prm[L.P_KM] * alpha) * v2
     n = prm[L.P_KMY] * beta * v2
-    return x, y, z, k, m, n
+    return Wrench(x, y, z, k, m, n)

@@ -42,6 +42,7 @@ from .hydrostatics import restoring_vector
 from .kinematics import attitude_rates, position_rates
 from .lift_drag import lift_drag_forces
 from .linalg import invert_into
+from .records import Wrench
 from .rigid_body import coriolis_forces, fill_mass_matrix
 from .schedule import evaluate_schedules
 
@@ -76,7 +77,7 @@ def hydrodynamic_forces(u, v, w, p, q, r, prm):
     if prm[L.P_AOA] != 0.0:
         h0, h1, h2, h3, h4, h5 = lift_drag_forces(u, v, w, prm)
         d0, d1, d2, d3, d4, d5 = d0 + h0, d1 + h1, d2 + h2, d3 + h3, d4 + h4, d5 + h5
-    return d0, d1, d2, d3, d4, d5
+    return Wrench(d0, d1, d2, d3, d4, d5)
 
 
 @njit(cache=True)
@@ -161,16 +162,16 @@ def rhs_longitudinal(x, inputs, prm, work, dx):
         if not invert_into(work, L.WORK_SUB, 3, work, L.WORK_SUB_INV, work, L.WORK_SCRATCH):
             return False
         work[L.WORK_KEY_SUB_INV], work[L.WORK_OK_SUB_INV] = shift, 1.0
-    theta, u, w = x[2], x[3], x[4]
+    theta, u, w = x[L.XL_THETA], x[L.XL_U], x[L.XL_W]
     xd, _, zd = position_rates(0.0, theta, 0.0, u, 0.0, w)
-    dx[0] = xd + prm[L.P_CURRENT_N]  # the plane's current has no east component (model.py)
-    dx[1] = zd + prm[L.P_CURRENT_D]
-    dx[2] = x[5]
+    dx[L.XL_X] = xd + prm[L.P_CURRENT_N]  # the plane's current has no east component (model.py)
+    dx[L.XL_Z] = zd + prm[L.P_CURRENT_D]
+    dx[L.XL_THETA] = x[L.XL_Q]
     for i in range(3):  # (u, w, q)_dot = M_long^-1 tau_long
         acc = 0.0
         for k in range(3):
             acc += work[L.WORK_SUB_INV + 3 * i + k] * work[L.WORK_TAU + L.LONG_DOFS[k]]
-        dx[3 + i] = acc
+        dx[L.XL_U + i] = acc
     return True
 
 
@@ -199,7 +200,7 @@ def model_rhs(kind, x, inputs, prm, work, dx):
         n_body = L.N_STATES_6DOF if kind == KIND_6DOF else L.N_STATES_LONG
         felt = work[L.WORK_ACT_INPUTS:L.WORK_ACT_INPUTS + L.N_INPUTS]
         actuator_positions(x, n_body, inputs, prm, felt)
-        depth = x[L.X_Z] if kind == KIND_6DOF else x[1]
+        depth = x[L.X_Z] if kind == KIND_6DOF else x[L.XL_Z]
         actuator_rates(x, n_body, depth, inputs, prm, dx)
         ok = _body_rhs(kind, x, felt, prm, work, dx)
     else:
@@ -213,7 +214,8 @@ def model_rhs(kind, x, inputs, prm, work, dx):
 
 
 @njit(cache=True)
-def scheduled_rhs(kind, t, t_hold, x, times, values, offsets, modes, prm, work, inputs, dx):
-    """Evaluate the input schedules at t (into ``inputs``), then the right-hand side."""
-    evaluate_schedules(t, t_hold, times, values, offsets, modes, inputs)
+def scheduled_rhs(kind, t, t_hold, x, schedule, prm, work, inputs, dx):
+    """Evaluate the input ``schedule`` (a :class:`~hugsim.core.records.Schedule`) at t
+    (into ``inputs``), then the right-hand side."""
+    evaluate_schedules(t, t_hold, schedule, inputs)
     return model_rhs(kind, x, inputs, prm, work, dx)

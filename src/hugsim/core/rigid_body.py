@@ -6,6 +6,8 @@ inertia tensor I_o about CO (products with Fossen's sign, I_xy = int x y dm).
 
 from numba import njit
 
+from .records import Wrench
+
 
 @njit(cache=True)
 def fill_mass_matrix(m, xg, yg, zg, ixx, iyy, izz, ixy, ixz, iyz, added_mass, out):
@@ -65,7 +67,7 @@ def coriolis_forces(mass, u, v, w, p, q, r):
     ck = v * p1z - w * p1y + q * p2z - r * p2y
     cm = w * p1x - u * p1z + r * p2x - p * p2z
     cn = u * p1y - v * p1x + p * p2y - q * p2x
-    return cx, cy, cz, ck, cm, cn
+    return Wrench(cx, cy, cz, ck, cm, cn)
 
 
 @njit(cache=True, inline="always")

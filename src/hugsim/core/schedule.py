@@ -1,6 +1,7 @@
 """Compiled evaluation of actuator schedules (piecewise-constant and piecewise-linear).
 
-All channels are packed into flat arrays: channel c has knots
+All channels are packed into the flat arrays of a
+:class:`~hugsim.core.records.Schedule`: channel c has knots
 ``times[offsets[c]:offsets[c + 1]]`` and ``values[...]`` and an interpolation ``modes[c]``
 (MODE_PREVIOUS: the value of the last knot at or before t; MODE_LINEAR: linear between
 knots). Before the first knot and after the last, the end value holds.
@@ -28,13 +29,15 @@ def _last_knot_at_or_before(times, lo, hi, t):
 
 
 @njit(cache=True)
-def evaluate_schedules(t, t_hold, times, values, offsets, modes, out):
+def evaluate_schedules(t, t_hold, schedule, out):
     """Write every channel's command at time t into ``out``.
 
     Piecewise-constant channels are evaluated at ``t_hold`` instead of t: the integrator
     steps between breakpoints and passes the midpoint of the current interval, so that
     a stage evaluated exactly at a breakpoint does not see the next interval's value.
     """
+    times, values, offsets, modes = (schedule.times, schedule.values, schedule.offsets,
+                                     schedule.modes)
     for c in range(out.shape[0]):
         lo, hi = offsets[c], offsets[c + 1]
         if modes[c] == MODE_PREVIOUS:

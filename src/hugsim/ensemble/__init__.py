@@ -5,13 +5,14 @@
   :func:`parameter_paths` lists them and :func:`nominal_value` reads one.
 * :func:`grid` (Cartesian product) and :func:`sample` (seeded random draws) build the
   per-run parameter dictionaries.
-* :func:`simulate_many` runs them all on one of four backends and returns an
-  ``xarray.Dataset`` on dimension ``run``: ``"serial"`` (a loop over
-  :func:`hugsim.simulate`), ``"processes"`` (joblib/loky over chunks of runs),
+* :func:`simulate_many` solves one :class:`~hugsim.Problem` for them all on one of four
+  executors and returns an ``xarray.Dataset`` on dimension ``run``: ``"serial"`` (a
+  loop over :func:`hugsim.solve`), ``"processes"`` (joblib/loky over chunks of runs),
   ``"dask"`` (a ``dask.distributed`` cluster) and ``"compiled"`` (one parallel numba
-  kernel, :func:`hugsim.core.batch.integrate_many`). All four integrate with the same
-  compiled Dormand-Prince 5(4) and compute the same metrics, so they give the same
-  numbers; results never depend on the number of workers or threads.
+  kernel, :func:`hugsim.core.batch.integrate_many`). With a compiled solver
+  (:class:`~hugsim.solvers.Dopri5`, the default, or :class:`~hugsim.solvers.RK4`) all
+  four integrate with the same compiled driver and compute the same metrics, so they give
+  the same numbers; results never depend on the number of workers or threads.
 * :func:`sweep_from_config` and :func:`run_sweep_cli` run a sweep described in TOML.
 
 Invalid runs. A parameter set that breaks the physical-consistency rules of
@@ -21,13 +22,16 @@ leaves the actuator limits, is not integrated: its run gets status ``"invalid"``
 reason as its message, and the ensemble goes on. Only findings on fields that the nominal
 vehicle does not already break count, so an ensemble around a knowingly inconsistent
 vehicle (``latifah2023-printed``) still runs; ``allow_unphysical=True`` skips the
-physical checks altogether. A structural mistake (an unknown parameter path, a value that
-is not a finite number, bad options) raises ``ValueError`` before any run.
+physical checks altogether. Values whose arithmetic fails (a zero mass, a 1e308 length)
+make that run invalid too, with the exception's type and message as its reason. A
+structural mistake (an unknown parameter path, a value that is not a finite number, bad
+options) raises :class:`~hugsim.errors.UserError` before any run.
 """
 
 from .common import (
-    BACKENDS,
     DISTRIBUTIONS,
+    EXECUTORS,
+    REASONS,
     RUN_STATUSES,
     TRAJECTORY_WARN_BYTES,
     EnsembleSizeWarning,
@@ -47,10 +51,11 @@ from .sampling import grid, sample
 from .sweep import is_ensemble_file, run_sweep_cli, sweep_from_config
 
 __all__ = [
-    "BACKENDS",
     "DISTRIBUTIONS",
+    "EXECUTORS",
     "EnsembleSizeWarning",
     "ParameterPath",
+    "REASONS",
     "RUN_STATUSES",
     "SweepConfigError",
     "TRAJECTORY_WARN_BYTES",

@@ -4,17 +4,16 @@ from __future__ import annotations
 
 import logging
 
-from ..simulate import DivergenceGuard
+from ..errors import UserError
+from ..outcome import REASON_CODES
 
 logger = logging.getLogger(__name__)
 
-BACKENDS = ("serial", "processes", "dask", "compiled")
+EXECUTORS = ("serial", "processes", "dask", "compiled")
 DISTRIBUTIONS = ("uniform", "normal", "relative_uniform", "relative_normal", "loguniform")
 RUN_STATUSES = ("completed", "event", "diverged", "invalid")
 # reason of a run's stop, as recorded in the Dataset's ``reason`` variable
-REASONS = ("none", "depth", "surface", "nonfinite", "euler", "speed", "rate", "step", "rhs",
-           "solver", "invalid")
-_DEFAULT_GUARD = DivergenceGuard()
+REASONS = REASON_CODES
 TRAJECTORY_WARN_BYTES = 1e9  # warn above ~1 GB of stored trajectories
 AUTO_PROGRESS_RUNS = 200  # show a progress bar from this many runs on (on a terminal)
 
@@ -24,5 +23,5 @@ class EnsembleSizeWarning(UserWarning):
     """The trajectories an ensemble would store are large (see :func:`trajectory_nbytes`)."""
 
 
-class SweepConfigError(ValueError):
+class SweepConfigError(UserError):
     """A sweep configuration that cannot be used; the message names the field."""

@@ -5,48 +5,27 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-import types
-import typing
 from collections.abc import Mapping
 from functools import cache
 from typing import NamedTuple
 
 import numpy as np
 
-from ..params.vehicle import (
-    ADDED_MASS_NAMES,
-    DAMPING_TERMS,
-    TRANSLATIONAL_DAMPING_TERMS,
-    Vehicle,
-)
+from ..errors import UserError
+from ..params.schema import section_named, sections
+from ..params.vehicle import TRANSLATIONAL_DAMPING_TERMS, Vehicle
 
 # ---------------------------------------------------------------------------------------
 # parameter paths
 # ---------------------------------------------------------------------------------------
 
-# section name (as in vehicle files) -> attribute chain on Vehicle
+# section name (as in vehicle files) -> attribute chain on Vehicle, for the sections that
+# hold numbers (the vehicle-file schema declares them)
 _SECTIONS: dict[str, tuple[str, ...]] = {
-    "vehicle": (),
-    "environment": ("environment",),
-    "rigid_body": ("rigid_body",),
-    "rigid_body.inertia_kgm2": ("rigid_body", "inertia"),
-    "hydrostatics": ("hydrostatics",),
-    "added_mass": ("added_mass",),
-    "damping": ("damping",),
-    "thruster": ("thruster",),
-    "elevator": ("elevator",),
-    "rudder": ("rudder",),
-    "stern_thruster": ("stern_thruster",),
-    "bow_thruster": ("bow_thruster",),
-    "moving_mass": ("moving_mass",),
-    "buoyancy_engine": ("buoyancy_engine",),
-    "lift_drag": ("lift_drag",),
-    "actuators": ("actuators",),  # used with actuators=True
-    "energy": ("energy",),  # the pump efficiency limits the pump with actuators=True
-}
+    s.name: s.attrs for s in sections()
+    if s.terms is not None or any(f.kind in ("num", "optional-num", "vec3") for f in s.fields)}
 # sections whose terms live in a mapping: section -> (attribute, allowed term names)
-_MAPPINGS = {"added_mass": ("derivatives", ADDED_MASS_NAMES),
-             "damping": ("coefficients", DAMPING_TERMS)}
+_MAPPINGS = {s.name: (s.mapping_attr, s.terms) for s in sections() if s.terms is not None}
 # attribute spellings accepted for the file's section names
 _SECTION_ALIASES = {"rigid_body.inertia": "rigid_body.inertia_kgm2"}
 _LEAF = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?")
@@ -61,26 +40,12 @@ class ParameterPath(NamedTuple):
     index: int | None
 
 
-def _section_class(section: str):
-    obj_cls = Vehicle
-    for attr in _SECTIONS[section]:
-        obj_cls = typing.get_type_hints(obj_cls)[attr]
-    return obj_cls
-
-
 @cache
 def _section_fields(section: str) -> tuple[tuple[str, ...], dict[str, int]]:
-    """(scalar numeric fields, {vector field: length}) of a dataclass section."""
-    hints = typing.get_type_hints(_section_class(section))
-    scalars, vectors = [], {}
-    for name, hint in hints.items():
-        args = typing.get_args(hint)
-        if hint is float or (isinstance(hint, types.UnionType) and float in args
-                             and set(args) <= {float, type(None)}):
-            scalars.append(name)
-        elif typing.get_origin(hint) is tuple and args and all(a is float for a in args):
-            vectors[name] = len(args)
-    return tuple(scalars), vectors
+    """(scalar numeric fields, {vector field: length}) of a section, as declared."""
+    fields = section_named(section).fields
+    return (tuple(f.key for f in fields if f.kind in ("num", "optional-num")),
+            {f.key: 3 for f in fields if f.kind == "vec3"})
 
 
 def _section_paths(section: str) -> list[str]:
@@ -152,12 +117,12 @@ def resolve_path(path: str, vehicle: Vehicle | None = None) -> ParameterPath:
         For an unknown section or field (naming the valid ones) or a path without effect.
     """
     if not isinstance(path, str):
-        raise ValueError(f"parameter path {path!r} must be a string 'section.field'")
+        raise UserError(f"parameter path {path!r} must be a string 'section.field'")
     p = _resolve(path)
     if vehicle is not None:
         why = _unused_reason(vehicle, p.section, p.field)
         if why:
-            raise ValueError(f"parameter path {path!r} has no effect: {why}")
+            raise UserError(f"parameter path {path!r} has no effect: {why}")
     return p
 
 
@@ -165,12 +130,12 @@ def resolve_path(path: str, vehicle: Vehicle | None = None) -> ParameterPath:
 def _resolve(path: str) -> ParameterPath:
     """:func:`resolve_path` without the vehicle check (cached)."""
     if not isinstance(path, str) or "." not in path:
-        raise ValueError(f"parameter path {path!r} must be 'section.field' with a section out "
+        raise UserError(f"parameter path {path!r} must be 'section.field' with a section out "
                          f"of {', '.join(_SECTIONS)}")
     section, leaf = path.rsplit(".", 1)
     section = _SECTION_ALIASES.get(section, section)
     if section not in _SECTIONS:
-        raise ValueError(f"parameter path {path!r}: unknown section {section!r} (sections: "
+        raise UserError(f"parameter path {path!r}: unknown section {section!r} (sections: "
                          f"{', '.join(_SECTIONS)})")
     valid = _section_paths(section)
     match = _LEAF.fullmatch(leaf)
@@ -182,7 +147,7 @@ def _resolve(path: str) -> ParameterPath:
         vectors = {} if section in _MAPPINGS else _section_fields(section)[1]
         if field in vectors and index is None:
             hint = f"; {section}.{field} is a vector: give one component"
-        raise ValueError(f"parameter path {path!r}: unknown field of [{section}]{hint} "
+        raise UserError(f"parameter path {path!r}: unknown field of [{section}]{hint} "
                          f"(valid paths: {', '.join(valid)})")
     return ParameterPath(canonical, section, field, index)
 
@@ -204,12 +169,16 @@ def nominal_value(vehicle: Vehicle, path: str) -> float | None:
     return None if value is None else float(value)
 
 
-def _number(value, what: str) -> float:
+def number(value, what: str) -> float:
+    """``value`` as a finite float, or a UserError naming ``what``."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{what} = {value!r} must be a number")
-    value = float(value)
+        raise UserError(f"{what} = {value!r} must be a number")
+    try:
+        value = float(value)
+    except OverflowError:  # a 400-digit integer
+        value = math.inf
     if not math.isfinite(value):
-        raise ValueError(f"{what} = {value!r} must be finite")
+        raise UserError(f"{what} = {value!r} must be finite")
     return value
 
 
@@ -272,11 +241,11 @@ def vary_vehicle(vehicle: Vehicle, changes: Mapping[str, float], *,
     by_section: dict[str, dict] = {}
     for path, value in changes.items():
         p = resolve_path(path, vehicle)
-        value = _number(value, path)
+        value = number(value, path)
         if relative:
             nominal = nominal_value(vehicle, path)
             if nominal is None:
-                raise ValueError(f"{path} is not set on vehicle {vehicle.name!r}: a relative "
+                raise UserError(f"{path} is not set on vehicle {vehicle.name!r}: a relative "
                                  "change needs a nominal value")
             value = nominal * value
         key = p.field if p.index is None else (p.field, p.index)

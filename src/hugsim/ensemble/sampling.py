@@ -11,7 +11,7 @@ import numpy as np
 
 from ..params.vehicle import Vehicle
 from .common import DISTRIBUTIONS
-from .paths import _number, nominal_value, resolve_path
+from .paths import nominal_value, number, resolve_path
 
 # ---------------------------------------------------------------------------------------
 # run definitions
@@ -39,7 +39,7 @@ def grid(axes: Mapping[str, Sequence[float]] | None = None, /,
         if isinstance(values, (str, bytes, Mapping)) or not isinstance(values,
                                                                        (Sequence, np.ndarray)):
             raise ValueError(f"grid axis {path!r} = {values!r} must be a list of numbers")
-        values = [_number(v, f"grid axis {path!r} value") for v in values]
+        values = [number(v, f"grid axis {path!r} value") for v in values]
         if not values:
             raise ValueError(f"grid axis {path!r} has no values")
         names.append(path)
@@ -91,7 +91,7 @@ def _distribution(path: str, spec, vehicle: Vehicle | None) -> tuple[str, float,
                  "relative_uniform": "nominal, fraction", "relative_normal": "nominal, fraction"}
         raise ValueError(f"distribution of {path!r}: {kind!r} takes ({names[kind]}), got "
                          f"{args!r}")
-    a, b = (_number(x, f"distribution of {path!r}") for x in args)
+    a, b = (number(x, f"distribution of {path!r}") for x in args)
     if kind in ("uniform", "loguniform") and not a <= b:
         raise ValueError(f"distribution of {path!r}: low = {a} must be <= high = {b}")
     if kind == "loguniform" and not a > 0:

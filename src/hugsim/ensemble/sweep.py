@@ -2,16 +2,16 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
 import numpy as np
 
 from ..files import read_toml
-from ..model import MODEL_KINDS, GliderModel
+from ..model import MODEL_KINDS
 from ..outputs import result_file
-from ..simulate import DivergenceGuard, depth_reached, surfaced
-from .common import BACKENDS, SweepConfigError
+from .common import EXECUTORS, SweepConfigError
 from .runner import simulate_many
 from .runs import ENSEMBLE_OUTPUT
 from .sampling import grid, sample
@@ -22,7 +22,7 @@ from .sampling import grid, sample
 
 _SWEEP_KEYS = {
     "scenario": "str", "vehicle": "str", "model": "str", "duration_s": "num", "runs": "int",
-    "seed": "int", "backend": "str", "n_jobs": "int", "scheduler": "str",
+    "seed": "int", "executor": "str", "n_jobs": "int", "scheduler": "str",
     "allow_unphysical": "bool", "chunk_size": "int",
 }
 _OUTPUT_KEYS = {"dt_s": "num", "trajectories": "bool"}
@@ -61,9 +61,9 @@ def sweep_from_config(path: str | Path):
         # duration_s = 300.0
         runs = 100                    # random samples (needs [random])
         seed = 1
-        backend = "processes"         # serial, processes, dask, compiled
+        executor = "processes"        # serial, processes, dask, compiled
         n_jobs = 4
-        # scheduler = "tcp://10.0.0.1:8786"   # dask (implies backend = "dask")
+        # scheduler = "tcp://10.0.0.1:8786"   # dask (implies executor = "dask")
         # allow_unphysical = false
 
         [grid]                        # Cartesian product
@@ -102,7 +102,7 @@ def sweep_from_config(path: str | Path):
         Naming the section and key of an unusable entry.
     """
     from ..params import load_vehicle
-    from ..scenario import initial_state, inputs_from_table, load_scenario
+    from ..scenario import Scenario, load_scenario
 
     path = Path(path)
     if not path.is_file():
@@ -119,6 +119,9 @@ def sweep_from_config(path: str | Path):
     if sweep is None:
         raise SweepConfigError(f"{where}: missing section [sweep]")
     for key, value in sweep.items():
+        if key == "backend":
+            raise SweepConfigError(f"{where}: sweep.backend is now sweep.executor (one of "
+                                   f"{', '.join(EXECUTORS)})")
         if key not in _SWEEP_KEYS:
             raise SweepConfigError(f"{where}: unknown field sweep.{key} (allowed: "
                                    f"{', '.join(_SWEEP_KEYS)})")
@@ -152,42 +155,33 @@ def sweep_from_config(path: str | Path):
     if duration is None or not duration > 0:
         raise SweepConfigError(f"{where}: sweep.duration_s = {duration!r} must be a number > 0 "
                                "(or come from the scenario)")
-    backend = sweep.get("backend", "dask" if "scheduler" in sweep else "processes")
-    if backend not in BACKENDS:
-        raise SweepConfigError(f"{where}: sweep.backend = {backend!r} is not one of "
-                               f"{', '.join(BACKENDS)}")
-    if "scheduler" in sweep and backend != "dask":
-        raise SweepConfigError(f"{where}: sweep.scheduler is used only with backend = 'dask' "
-                               f"(got backend = {backend!r})")
-    if backend == "dask" and "scheduler" not in sweep:
-        raise SweepConfigError(f"{where}: backend = 'dask' needs sweep.scheduler, the address "
-                               "of a dask.distributed scheduler such as 'tcp://host:8786'")
-    table = data.get("inputs", scenario.inputs if scenario else {})
-    try:
-        inputs = inputs_from_table(table, vehicle, where=f"{where}: inputs")
-    except ValueError as exc:
-        raise SweepConfigError(str(exc)) from None
-    x0, events, solver_kw = None, [], {}
-    if scenario is not None:
-        try:
-            x0 = initial_state(scenario, GliderModel(vehicle, kind,
-                                                     actuators=scenario.actuators,
-                                                     free_surface=scenario.free_surface,
-                                                     current_ms=scenario.current_ms))
-        except ValueError as exc:
-            raise SweepConfigError(f"{where}: {exc}") from None
-        if scenario.solver.method != "RK45":
-            raise SweepConfigError(f"{where}: scenario {scenario.name!r} asks for solver.method "
-                                   f"= {scenario.solver.method!r}; ensembles integrate with "
-                                   "RK45 (Dormand-Prince 5(4)) only")
-        if scenario.stop.depth_m is not None:
-            events.append(depth_reached(scenario.stop.depth_m))
-        if scenario.stop.surface:
-            events.append(surfaced())
-        opts = scenario.solver
-        solver_kw = dict(rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step_s,
-                         guard=DivergenceGuard(opts.max_speed_ms, opts.max_rate_rads))
+    executor = sweep.get("executor", "dask" if "scheduler" in sweep else "processes")
+    if executor not in EXECUTORS:
+        raise SweepConfigError(f"{where}: sweep.executor = {executor!r} is not one of "
+                               f"{', '.join(EXECUTORS)}")
+    if "scheduler" in sweep and executor != "dask":
+        raise SweepConfigError(f"{where}: sweep.scheduler is used only with executor = "
+                               f"'dask' (got executor = {executor!r})")
+    if executor == "dask" and "scheduler" not in sweep:
+        raise SweepConfigError(f"{where}: executor = 'dask' needs sweep.scheduler, the "
+                               "address of a dask.distributed scheduler such as "
+                               "'tcp://host:8786'")
+    if scenario is not None and scenario.solver.method != "RK45":
+        raise SweepConfigError(f"{where}: scenario {scenario.name!r} asks for solver.method "
+                               f"= {scenario.solver.method!r}; ensembles integrate with "
+                               "RK45 (Dormand-Prince 5(4)) only")
+    # the sweep's run: its scenario (or a nameless one) with the sweep's overrides
+    base_scenario = scenario or Scenario(name="sweep", vehicle=vehicle.name, source=where)
     dt_s = output.get("dt_s", scenario.output.dt_s if scenario else 1.0)
+    run = dataclasses.replace(
+        base_scenario, model=kind, duration_s=duration,
+        inputs=data.get("inputs", scenario.inputs if scenario else {}),
+        output=dataclasses.replace(base_scenario.output, dt_s=dt_s))
+    try:
+        problem = run.problem(vehicle)
+        solver = run.solver_for(problem, "compiled")
+    except ValueError as exc:
+        raise SweepConfigError(str(exc) if where in str(exc) else f"{where}: {exc}") from None
     grid_table = data.get("grid", {})
     random_table = data.get("random", {})
     both = sorted(set(grid_table) & set(random_table))
@@ -209,15 +203,10 @@ def sweep_from_config(path: str | Path):
         else:
             samples = [{}] * (n or 1) if not grid_table else [{}]
         runs = [dict(g, **s) for g in points for s in samples]
-        ds = simulate_many(vehicle, kind, inputs, duration, runs, x0=x0, dt_s=dt_s,
-                           backend=backend, n_jobs=sweep.get("n_jobs"),
-                           client=sweep.get("scheduler"), events=events,
+        ds = simulate_many(problem, runs, solver=solver, executor=executor,
+                           n_jobs=sweep.get("n_jobs"), client=sweep.get("scheduler"),
                            trajectories=output.get("trajectories", False),
-                           allow_unphysical=allow, chunk_size=sweep.get("chunk_size"),
-                           actuators=bool(scenario and scenario.actuators),
-                           free_surface=bool(scenario and scenario.free_surface),
-                           current_ms=scenario.current_ms if scenario else (0.0, 0.0, 0.0),
-                           **solver_kw)
+                           allow_unphysical=allow, chunk_size=sweep.get("chunk_size"))
     except SweepConfigError:
         raise
     except ValueError as exc:
@@ -231,7 +220,7 @@ def _summary_text(ds, output_path) -> str:
     counts = json.loads(ds.attrs["status_counts_json"])
     lines = [f"sweep {ds.attrs.get('sweep_config', '')}: {ds.sizes['run']} runs of "
              f"{ds.attrs['vehicle']} ({ds.attrs['model']}, {ds.attrs['duration_s']:g} s) on "
-             f"backend {ds.attrs['backend']} in {ds.attrs['wall_time_s']:.3g} s",
+             f"executor {ds.attrs['executor']} in {ds.attrs['wall_time_s']:.3g} s",
              "status: " + ", ".join(f"{k} {v}" for k, v in counts.items() if v)]
     for path in filter(None, ds.attrs["varied_parameters"].split(", ")):
         values = ds[path].values

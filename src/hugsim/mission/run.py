@@ -15,6 +15,7 @@ depth, reaches the limit; what the prediction missed at one inflection corrects 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,11 +24,10 @@ import numpy as np
 
 from ..control.autopilot import DepthAutopilot, HeadingAutopilot, SpeedAutopilot
 from ..control.sampled import HoldStepper
-from ..core import layout as L
-from ..core.actuator_dynamics import pump_power_rate_limit
 from ..core.kinematics import position_rates
 from ..energy import CONSUMERS, energy_budget
 from ..model import ACTUATOR_STATE_NAMES, GliderModel
+from ..outcome import Outcome, StopReason
 from ..results import SimResult
 from .plan import LegPlan, MissionPlan, plan_mission
 from .spec import GlideLeg, Mission, PropelledLeg, SurfaceLeg
@@ -114,12 +114,11 @@ class _Glide(_Leg):
         """Depth still travelled while the pump reverses the net buoyancy: the vertical
         speed falls like sqrt(net buoyancy) while the buoyancy ramps to zero at the pump's
         rate (2/3 of |zdot| T), plus the pump's lag."""
-        p = self.model.params
         b = x[self.s.ib]
-        rate = p[L.P_ACT_RATE]
+        lag, rate = self.model.actuator_dynamics()["buoyancy_change"]
         if toward["buoyancy_change"] > b:  # pumping out: power-limited at depth
-            rate = min(rate, pump_power_rate_limit(max(x[self.s.iz], 0.0), p))
-        return abs(zdot) * (2.0 / 3.0 * abs(b) / rate + p[L.P_ACT_TAU])
+            rate = min(rate, float(self.model.pump_rate_limit(x[self.s.iz])))
+        return abs(zdot) * (2.0 / 3.0 * abs(b) / rate + lag)
 
     def step(self, t, x, dt):
         z, zdot = x[self.s.iz], self.s.depth_rate(x)
@@ -345,7 +344,7 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
     dt = mission.sample_s
     legs = [_LEGS.get(type(lp.leg), _Drift)(lp, model, mission) for lp in plan.legs]
     ts, xs, us, leg_of, phase_of = [], [], [], [], []
-    t, status, message = 0.0, "completed", "completed"
+    t, outcome = 0.0, None
     for k, leg in enumerate(legs):
         leg.start(t, x)
         while True:
@@ -353,9 +352,9 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
             if done:
                 break
             if t >= mission.max_duration_s:
-                status = "event"
-                message = (f"stopped at max_duration_s = {mission.max_duration_s:g} s in "
-                           f"{plan.legs[k].label}")
+                outcome = Outcome(StopReason.TIME_LIMIT, t, t, detail=(
+                    f"stopped at max_duration_s = {mission.max_duration_s:g} s in "
+                    f"{plan.legs[k].label}"))
                 break
             u = stepper.command_vector(commands)
             ts.append(t)
@@ -365,13 +364,14 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
             phase_of.append(PHASES.index(phase))
             x_new, failure = stepper.advance(t, x, u, dt)
             if failure is not None:
-                status, message = "diverged", f"{plan.legs[k].label}: {failure}"
+                outcome = dataclasses.replace(failure, where=plan.legs[k].label)
                 break
             x, t = x_new, t + dt
         leg.t_end = t
-        if status != "completed":
+        if outcome is not None:
             break
-    if status != "diverged":  # the final state, under the last commands
+    outcome = outcome or Outcome.completed(t)
+    if not outcome.diverged:  # the final state, under the last commands
         ts.append(t)
         xs.append(x)
         us.append(us[-1] if us else np.zeros(model.n_inputs))
@@ -380,8 +380,8 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
     leg_arr, phase_arr = np.array(leg_of, dtype=int), np.array(phase_of, dtype=int)
     result = SimResult(
         t=np.array(ts), states=np.array(xs).reshape(len(ts), model.n_states),
-        inputs=np.array(us).reshape(len(ts), model.n_inputs), model=model, status=status,
-        message=message, t_final=float(t), x_final=np.array(x), scenario=mission,
+        inputs=np.array(us).reshape(len(ts), model.n_inputs), model=model,
+        outcome=outcome, t_final=float(t), x_final=np.array(x), scenario=mission,
         solver=dict(method="RK45", backend=backend, rtol=rtol, atol=atol,
                     sample_s=dt, controller="mission legs, zero-order hold"),
         extra_variables={

@@ -7,85 +7,19 @@ raise :class:`VehicleFileError` naming the field. Physical consistency is then c
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import warnings
 from pathlib import Path
 
 from ..files import builtin_names, read_toml, resolve_builtin
 from .errors import UnphysicalVehicleError, UnphysicalVehicleWarning, VehicleFileError
+from .schema import FileField, FileSection, sections
 from .validate import validate_vehicle
-from .vehicle import (
-    ADDED_MASS_NAMES,
-    BUOYANCY_MODEL_CHOICES,
-    CG_FORMULA_CHOICES,
-    CORIOLIS_CHOICES,
-    DAMPING_TERMS,
-    HYDRODYNAMIC_MODEL_CHOICES,
-    LIFT_DRAG_TERMS,
-    RESTORING_CHOICES,
-    TRANSLATIONAL_DAMPING_TERMS,
-    Actuators,
-    AddedMass,
-    BuoyancyEngine,
-    Damping,
-    Energy,
-    Environment,
-    Equations,
-    Fin,
-    Hydrostatics,
-    Inertia,
-    LiftDrag,
-    MovingMass,
-    RigidBody,
-    Thruster,
-    TunnelThruster,
-    Vehicle,
-)
+from .vehicle import TRANSLATIONAL_DAMPING_TERMS, Vehicle
 
 _VEHICLE_DIR = "data/vehicles"
-
-REQUIRED, OPTIONAL = True, False
-# section -> {key: (kind, required)}; kind is "num", "vec3", "str", or a tuple of choices
-_SCHEMA = {
-    "vehicle": {"name": ("str", REQUIRED), "description": ("str", OPTIONAL),
-                "length_m": ("num", REQUIRED), "diameter_m": ("num", REQUIRED)},
-    "environment": {"water_density_kgm3": ("num", REQUIRED), "gravity_ms2": ("num", REQUIRED)},
-    "rigid_body": {"mass_kg": ("num", REQUIRED), "cg_m": ("vec3", REQUIRED)},
-    "rigid_body.inertia_kgm2": {k: ("num", k in ("Ixx", "Iyy", "Izz"))
-                                for k in ("Ixx", "Iyy", "Izz", "Ixy", "Ixz", "Iyz")},
-    "hydrostatics": {"displaced_volume_m3": ("num", REQUIRED), "cb_m": ("vec3", REQUIRED)},
-    "added_mass": {k: ("num", OPTIONAL) for k in ADDED_MASS_NAMES},
-    "damping": {k: ("num", OPTIONAL) for k in DAMPING_TERMS},
-    "thruster": {"max_thrust_N": ("num", REQUIRED), "position_m": ("vec3", OPTIONAL)},
-    "elevator": {"force_coefficient": ("num", REQUIRED), "moment_coefficient": ("num", REQUIRED),
-                 "min_deg": ("num", REQUIRED), "max_deg": ("num", REQUIRED)},
-    "rudder": {"force_coefficient": ("num", REQUIRED), "moment_coefficient": ("num", REQUIRED),
-               "min_deg": ("num", REQUIRED), "max_deg": ("num", REQUIRED),
-               "roll_arm_z_m": ("num", OPTIONAL)},
-    "stern_thruster": {"max_thrust_N": ("num", REQUIRED), "position_m": ("vec3", REQUIRED)},
-    "bow_thruster": {"max_thrust_N": ("num", REQUIRED), "position_m": ("vec3", REQUIRED)},
-    "moving_mass": {"mass_kg": ("num", REQUIRED), "stroke_min_m": ("num", REQUIRED),
-                    "stroke_max_m": ("num", REQUIRED),
-                    "cg_formula": (CG_FORMULA_CHOICES, OPTIONAL),
-                    "rest_x_m": ("num", OPTIONAL), "hull_mass_kg": ("num", OPTIONAL),
-                    "hull_cg_x_m": ("num", OPTIONAL), "total_mass_kg": ("num", OPTIONAL)},
-    "buoyancy_engine": {"volume_min_L": ("num", REQUIRED), "volume_max_L": ("num", REQUIRED),
-                        "model": (BUOYANCY_MODEL_CHOICES, OPTIONAL),
-                        "max_change_N": ("num", OPTIONAL),
-                        "drag_coefficient": ("num", OPTIONAL), "area_m2": ("num", OPTIONAL)},
-    "equations": {"coriolis": (CORIOLIS_CHOICES, OPTIONAL),
-                  "restoring": (RESTORING_CHOICES, OPTIONAL)},
-    "hydrodynamics": {"model": (HYDRODYNAMIC_MODEL_CHOICES, OPTIONAL)},
-    "lift_drag": {k: ("num", OPTIONAL) for k in LIFT_DRAG_TERMS},
-    "energy": {f.name: ("num", OPTIONAL) for f in dataclasses.fields(Energy)},
-    "actuators": {f.name: ("num", OPTIONAL) for f in dataclasses.fields(Actuators)},
-    # who wrote the file (hugsim calibrate); recorded, not part of the vehicle
-    "provenance": {k: ("str", OPTIONAL)
-                   for k in ("written_by", "hugsim_version", "date", "base_vehicle")},
-}
-_OPTIONAL_SECTIONS = ("stern_thruster", "bow_thruster", "equations", "added_mass", "damping",
-                      "hydrodynamics", "lift_drag", "energy", "actuators", "provenance")
+# a table the file may hold that is not part of the vehicle: who wrote it (hugsim calibrate)
+PROVENANCE_KEYS = ("written_by", "hugsim_version", "date", "base_vehicle")
 
 
 def preset_names() -> list[str]:
@@ -124,74 +58,98 @@ def load_vehicle(name_or_path: str | Path, *, allow_unphysical: bool = False) ->
     return vehicle
 
 
-def _check_section(data: dict, section: str, where: str) -> dict:
-    schema = _SCHEMA[section]
+def _table(data: dict, name: str):
     table = data
-    for part in section.split("."):
+    for part in name.split("."):
         table = table.get(part) if isinstance(table, dict) else None
-    if table is None:  # an absent optional section: its defaults apply
-        missing = [k for k, (_, required) in schema.items() if required]
-        if section not in _OPTIONAL_SECTIONS and missing:
-            raise VehicleFileError(f"{where}: missing table [{section}] (required fields: "
-                                   f"{', '.join(missing)})")
+    return table
+
+
+def _check_section(data: dict, sec: FileSection, where: str) -> dict:
+    """The section's keys converted ({key: value}); {} for an absent optional section."""
+    table = _table(data, sec.name)
+    if table is None:
+        if sec.required:
+            missing = [f.key for f in sec.fields if f.required]
+            raise VehicleFileError(f"{where}: missing table [{sec.name}]"
+                                   + (f" (required fields: {', '.join(missing)})"
+                                      if missing else ""))
         return {}
     if not isinstance(table, dict):
-        raise VehicleFileError(f"{where}: [{section}] must be a table")
+        raise VehicleFileError(f"{where}: [{sec.name}] must be a table")
+    nested = {s.name.rsplit(".", 1)[1] for s in sections() if s.name.startswith(f"{sec.name}.")}
+    if sec.terms is not None:
+        fields = {name: None for name in sec.terms}
+    else:
+        fields = {f.key: f for f in sec.fields}
     out = {}
     for key, value in table.items():
-        if isinstance(value, dict) and f"{section}.{key}" in _SCHEMA:
+        if key in nested and isinstance(value, dict):
             continue
-        if key not in schema:
-            allowed = ", ".join(schema)
-            raise VehicleFileError(f"{where}: unknown field {section}.{key} (allowed: {allowed})")
-        kind, _ = schema[key]
-        out[key] = _convert(value, kind, f"{section}.{key}", where)
-    for key, (_, required) in schema.items():
-        if required and key not in out:
-            raise VehicleFileError(f"{where}: missing required field {section}.{key}")
+        if key not in fields:
+            hint = (f" ([{sec.name}.{key}] is a table of its own: write it under its own "
+                    "header)" if key in nested else "")
+            raise VehicleFileError(f"{where}: unknown field {sec.name}.{key}{hint} (allowed: "
+                                   f"{', '.join(fields)})")
+        out[key] = _convert(value, fields[key], f"{sec.name}.{key}", where)
+    for f in sec.fields:
+        if f.required and f.key not in out:
+            raise VehicleFileError(f"{where}: missing required field {f.path}")
     return out
 
 
 def _is_finite_number(value) -> bool:
-    return (isinstance(value, (int, float)) and not isinstance(value, bool)
-            and math.isfinite(value))
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer beyond the float range
+        return False
 
 
-def _convert(value, kind, field, where):
-    if kind == "num":
+def _convert(value, field: FileField | None, name: str, where: str):
+    kind = "num" if field is None else field.kind  # None: a mapping section's term
+    if kind in ("num", "optional-num"):
         if not _is_finite_number(value):
-            raise VehicleFileError(f"{where}: {field} = {value!r} must be a finite number")
+            raise VehicleFileError(f"{where}: {name} = {_shown(value)} must be a finite number"
+                                   + (f" [{field.unit}]" if field is not None and field.unit
+                                      else ""))
         return float(value)
     if kind == "vec3":
         if (not isinstance(value, list) or len(value) != 3
                 or not all(_is_finite_number(v) for v in value)):
-            raise VehicleFileError(f"{where}: {field} = {value!r} must be a list of 3 finite "
-                                   "numbers [m]")
+            raise VehicleFileError(f"{where}: {name} = {_shown(value)} must be a list of 3 "
+                                   f"finite numbers [{field.unit}]")
         return tuple(float(v) for v in value)
-    if kind == "str":
-        if not isinstance(value, str):
-            raise VehicleFileError(f"{where}: {field} = {value!r} must be a string")
-        return value
-    if value not in kind:
-        raise VehicleFileError(f"{where}: {field} = {value!r} is not one of {', '.join(kind)}")
+    if not isinstance(value, str):
+        raise VehicleFileError(f"{where}: {name} = {_shown(value)} must be a string")
+    if kind == "choice" and value not in field.choices:
+        raise VehicleFileError(f"{where}: {name} = {value!r} is not one of "
+                               f"{', '.join(field.choices)}")
     return value
+
+
+def _shown(value) -> str:
+    """A value for a message, shortened (a 400-digit integer, a deep table)."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def vehicle_from_dict(data: dict, *, source: str = "<dict>") -> Vehicle:
     """Build a :class:`Vehicle` from the parsed TOML tables (field checks only)."""
-    top_allowed = {s.split(".")[0] for s in _SCHEMA}
+    if not isinstance(data, dict):
+        raise VehicleFileError(f"{source}: a vehicle file is a set of tables")
+    all_sections = sections()
+    top_allowed = {s.name.split(".")[0] for s in all_sections} | {"provenance"}
     for key in data:
         if key not in top_allowed:
             raise VehicleFileError(f"{source}: unknown section [{key}] "
                                    f"(allowed: {', '.join(sorted(top_allowed))})")
-    for section in top_allowed:
-        if section not in _OPTIONAL_SECTIONS and section not in data:
-            raise VehicleFileError(f"{source}: missing section [{section}]")
-    sec = {name: _check_section(data, name, source) for name in _SCHEMA}
-    rb = sec["rigid_body"]
-    hydro = sec["hydrodynamics"].get("model", "derivatives")
+    _check_provenance(data.get("provenance"), source)
+    values = {s.name: _check_section(data, s, source) for s in all_sections}
+    hydro = values["hydrodynamics"].get("model", "derivatives")
     if hydro == "angle-of-attack":
-        doubled = sorted(set(sec["damping"]) & set(TRANSLATIONAL_DAMPING_TERMS))
+        doubled = sorted(set(values["damping"]) & set(TRANSLATIONAL_DAMPING_TERMS))
         if doubled:
             raise VehicleFileError(
                 f"{source}: damping.{doubled[0]} with hydrodynamics.model = 'angle-of-attack': "
@@ -200,28 +158,47 @@ def vehicle_from_dict(data: dict, *, source: str = "<dict>") -> Vehicle:
     elif "lift_drag" in data:
         raise VehicleFileError(f"{source}: [lift_drag] is used only with [hydrodynamics] "
                                "model = 'angle-of-attack'")
-    return Vehicle(
-        name=sec["vehicle"]["name"],
-        description=sec["vehicle"].get("description", ""),
-        length_m=sec["vehicle"]["length_m"],
-        diameter_m=sec["vehicle"]["diameter_m"],
-        environment=Environment(**sec["environment"]),
-        rigid_body=RigidBody(mass_kg=rb["mass_kg"], cg_m=rb["cg_m"],
-                             inertia=Inertia(**sec["rigid_body.inertia_kgm2"])),
-        hydrostatics=Hydrostatics(**sec["hydrostatics"]),
-        added_mass=AddedMass(sec["added_mass"]),
-        damping=Damping(sec["damping"]),
-        thruster=Thruster(**sec["thruster"]),
-        elevator=Fin(**sec["elevator"]),
-        rudder=Fin(**sec["rudder"]),
-        stern_thruster=TunnelThruster(**sec["stern_thruster"]),
-        bow_thruster=TunnelThruster(**sec["bow_thruster"]),
-        moving_mass=MovingMass(**sec["moving_mass"]),
-        buoyancy_engine=BuoyancyEngine(**sec["buoyancy_engine"]),
-        equations=Equations(**sec["equations"]),
-        hydrodynamic_model=hydro,
-        lift_drag=LiftDrag(**sec["lift_drag"]),
-        energy=Energy(**sec["energy"]),
-        actuators=Actuators(**sec["actuators"]),
-        source=source,
-    )
+    return _build(values, source)
+
+
+def _check_provenance(table, source: str) -> None:
+    if table is None:
+        return
+    if not isinstance(table, dict):
+        raise VehicleFileError(f"{source}: [provenance] must be a table")
+    for key, value in table.items():
+        if key not in PROVENANCE_KEYS:
+            raise VehicleFileError(f"{source}: unknown field provenance.{key} (allowed: "
+                                   f"{', '.join(PROVENANCE_KEYS)})")
+        if not isinstance(value, str):
+            raise VehicleFileError(f"{source}: provenance.{key} = {_shown(value)} must be a "
+                                   "string")
+
+
+def _build(values: dict, source: str) -> Vehicle:
+    """The Vehicle from the converted sections: each section's object from its keys (and
+    the objects of its nested sections), innermost first; absent sections keep the
+    Vehicle's defaults."""
+    objects: dict[tuple, dict] = {(): {"source": source}}
+    for sec in sections():
+        kwargs = objects.setdefault(sec.attrs, {})
+        given = values[sec.name]
+        if sec.terms is not None:
+            if given or sec.required:
+                kwargs[sec.mapping_attr] = given
+            continue
+        for f in sec.fields:
+            if f.key in given:
+                objects.setdefault(f.attrs[:-1], {})[f.attrs[-1]] = given[f.key]
+    for attrs in sorted(objects, key=len, reverse=True):
+        if not attrs:
+            continue
+        owner = objects.setdefault(attrs[:-1], {})
+        kwargs = objects[attrs]
+        if kwargs or _section_at(attrs).required:
+            owner[attrs[-1]] = _section_at(attrs).cls(**kwargs)
+    return Vehicle(**objects[()])
+
+
+def _section_at(attrs: tuple) -> FileSection:
+    return next(s for s in sections() if s.attrs == attrs)

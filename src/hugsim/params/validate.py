@@ -3,16 +3,17 @@
 The rules are those a physically realisable vehicle in an ideal-plus-viscous fluid must
 obey (Fossen 2011, ch. 3 and 6): positive masses and volumes, an inertia tensor that a
 mass distribution can have, symmetric positive (semi-)definite inertia matrices,
-dissipative damping, ordered limits, and equations with Newton's signs.
+dissipative damping, ordered limits, and equations with Newton's signs. A rule on one
+field is declared with the field (``schema.param(check=...)``: :data:`CHECKS`); the rules
+here read several.
 """
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from .errors import Finding
+from .schema import file_fields, value_at
 from .vehicle import DISSIPATIVE_TERMS, DOF_LETTERS, VELOCITY_LETTERS, Vehicle
 
 _SYM_TOL = 1e-9
@@ -27,28 +28,38 @@ def validate_vehicle(vehicle: Vehicle, *, sections=None) -> list[Finding]:
     """
     rules = RULES if sections is None else {
         name: rule for name, rule in RULES.items() if RULE_SECTIONS[name] & set(sections)}
-    out: list[Finding] = []
-    for rule in rules.values():
-        out += rule(vehicle)
+    out: list[Finding] = _declared(vehicle, None if sections is None else set(sections))
+    for name, rule in rules.items():
+        try:
+            out += rule(vehicle)
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+            # values so far out (a zero mass, 1e308) that the rule's arithmetic fails: the
+            # vehicle is not valid, and the declared checks above usually say why
+            out.append(Finding(f"({name} rule)", type(exc).__name__,
+                               f"could not be evaluated ({exc}): check the values it reads "
+                               f"({', '.join(sorted(RULE_SECTIONS[name]))})"))
     return out
 
 
-def _energy(v: Vehicle) -> list[Finding]:
-    e = v.energy
-    out = [Finding(f"energy.{k}", getattr(e, k), "an efficiency must be in (0, 1]")
-           for k in ("pump_efficiency", "propulsive_efficiency")
-           if not 0 < getattr(e, k) <= 1]
-    out += [Finding(f"energy.{k}", getattr(e, k), "must be >= 0")
-            for k in ("thruster_standby_W", "hotel_W", "moving_mass_J_per_m", "fin_J_per_rad",
-                      "battery_Wh", "atmospheric_pressure_Pa") if getattr(e, k) < 0]
+# the declared checks of schema.param(check=...): (test, rule as a finding states it)
+CHECKS = {
+    "> 0": (lambda x: x > 0, "must be > 0"),
+    ">= 0": (lambda x: x >= 0, "must be >= 0"),
+    "(0, 1]": (lambda x: 0 < x <= 1, "must be in (0, 1]"),
+}
+
+
+def _declared(v: Vehicle, sections=None) -> list[Finding]:
+    """The checks that the vehicle's fields declare (``schema.param(check=...)``)."""
+    out = []
+    for f in file_fields():
+        if f.check is None or (sections is not None and f.section.split(".")[0] not in sections):
+            continue
+        value = value_at(v, f.attrs)
+        test, rule = CHECKS[f.check]
+        if value is not None and not test(value):
+            out.append(Finding(f.path, value, rule))
     return out
-
-
-def _actuators(v: Vehicle) -> list[Finding]:
-    a = v.actuators
-    return [Finding(f"actuators.{f.name}", getattr(a, f.name),
-                    "a rate, power or time constant must be > 0")
-            for f in dataclasses.fields(a) if not getattr(a, f.name) > 0]
 
 
 def _lift_drag(v: Vehicle) -> list[Finding]:
@@ -61,17 +72,6 @@ def _lift_drag(v: Vehicle) -> list[Finding]:
         out.append(Finding("lift_drag.K_beta", ld.K_beta,
                            "a side force along the sideslip (K_beta > 0) feeds energy in"))
     return out
-
-
-def _positive(v: Vehicle) -> list[Finding]:
-    checks = [
-        ("vehicle.length_m", v.length_m), ("vehicle.diameter_m", v.diameter_m),
-        ("environment.water_density_kgm3", v.environment.water_density_kgm3),
-        ("environment.gravity_ms2", v.environment.gravity_ms2),
-        ("rigid_body.mass_kg", v.rigid_body.mass_kg),
-        ("hydrostatics.displaced_volume_m3", v.hydrostatics.displaced_volume_m3),
-    ]
-    return [Finding(f, x, "must be > 0") for f, x in checks if not x > 0]
 
 
 def _inertia(v: Vehicle) -> list[Finding]:
@@ -159,12 +159,6 @@ def _limits(v: Vehicle) -> list[Finding]:
                     "moving_mass.stroke_max_m", mm.stroke_max_m)
     out += _ordered("buoyancy_engine.volume_min_L", be.volume_min_L,
                     "buoyancy_engine.volume_max_L", be.volume_max_L)
-    for field, x in [("thruster.max_thrust_N", v.thruster.max_thrust_N),
-                     ("stern_thruster.max_thrust_N", v.stern_thruster.max_thrust_N),
-                     ("bow_thruster.max_thrust_N", v.bow_thruster.max_thrust_N),
-                     ("buoyancy_engine.max_change_N", be.max_change_N)]:
-        if x is not None and x < 0:
-            out.append(Finding(field, x, "must be >= 0"))
     if be.model == "latifah-eq15":
         out.append(Finding("buoyancy_engine.model", be.model,
                            "eq. 15, sqrt(dV g)/(c_D A), is not dimensionally a force "
@@ -208,13 +202,12 @@ def _equations(v: Vehicle) -> list[Finding]:
     return out
 
 
-RULES = {"positive": _positive, "inertia": _inertia, "mass_matrices": _mass_matrices,
-         "damping": _damping, "limits": _limits, "moving_mass": _moving_mass,
-         "equations": _equations, "lift_drag": _lift_drag, "energy": _energy,
-         "actuators": _actuators}
+# the rules that read more than one field (the single-field ones are declared: CHECKS)
+RULES = {"inertia": _inertia, "mass_matrices": _mass_matrices, "damping": _damping,
+         "limits": _limits, "moving_mass": _moving_mass, "equations": _equations,
+         "lift_drag": _lift_drag}
 # the vehicle-file sections each rule reads
 RULE_SECTIONS = {
-    "positive": {"vehicle", "environment", "rigid_body", "hydrostatics"},
     "inertia": {"rigid_body"},
     "mass_matrices": {"rigid_body", "added_mass", "moving_mass"},
     "damping": {"damping"},
@@ -223,7 +216,5 @@ RULE_SECTIONS = {
     "moving_mass": {"moving_mass", "rigid_body"},
     "equations": {"equations"},
     "lift_drag": {"lift_drag", "hydrodynamics"},
-    "energy": {"energy"},
-    "actuators": {"actuators"},
 }
 

@@ -14,27 +14,32 @@ from types import MappingProxyType
 
 import numpy as np
 
-DOF_LETTERS = ("X", "Y", "Z", "K", "M", "N")
-VELOCITY_LETTERS = ("u", "v", "w", "p", "q", "r")
-ADDED_MASS_NAMES = tuple(f"{f}_{v}dot" for f in DOF_LETTERS for v in VELOCITY_LETTERS)
-DAMPING_TERMS = (
-    # linear damping (Fossen's D_L)
-    "X_u", "Y_v", "Z_w", "K_p", "M_q", "N_r",
-    # quadratic (cross-flow) drag, force = coefficient * a|a|
-    "X_uu", "Y_vv", "Z_ww", "K_pp", "M_ww", "M_qq", "Z_qq", "Y_rr", "N_vv", "N_rr",
-    # lift (|u| v, |u| w) and |u|-scaled rotational terms (|u| p, |u| q, |u| r)
-    "Y_uv", "Z_uw", "M_uw", "N_uv", "Z_uq", "M_uq", "Y_ur", "N_ur", "K_up",
+# the term tables are the kernels' (declared once, in hugsim.core.layout)
+from ..core.layout import (  # noqa: F401  (re-exported: the file keys of these sections)
+    ADDED_MASS_NAMES,
+    DAMPING_TERMS,
+    DISSIPATIVE_TERMS,
+    DOF_LETTERS,
+    LIFT_DRAG_TERMS,
+    VELOCITY_LETTERS,
 )
-# Damping terms that must not feed energy into the motion they oppose (coefficient <= 0).
-DISSIPATIVE_TERMS = ("X_u", "Y_v", "Z_w", "K_p", "M_q", "N_r", "X_uu", "Y_vv", "Z_ww", "K_pp",
-                     "M_qq", "N_rr", "Y_uv", "Z_uw", "K_up", "M_uq", "N_ur")
+from .schema import param, section
 
+# the fields each input's limits come from (Vehicle.input_limits), for messages
+INPUT_LIMIT_FIELDS = {
+    "buoyancy_change": "buoyancy_engine.volume_min_L/volume_max_L and max_change_N",
+    "mass_shift": "moving_mass.stroke_min_m/stroke_max_m",
+    "elevator": "elevator.min_deg/max_deg",
+    "rudder": "rudder.min_deg/max_deg",
+    "thrust": "thrust fraction 0..1",
+    "stern_thrust": "stern_thruster.max_thrust_N",
+    "bow_thrust": "bow_thruster.max_thrust_N",
+}
 CORIOLIS_CHOICES = ("fossen", "eq13-printed")
 RESTORING_CHOICES = ("fossen", "eq13-printed")
 CG_FORMULA_CHOICES = ("neutral-point", "eq14-printed")
 BUOYANCY_MODEL_CHOICES = ("archimedes", "latifah-eq15")
 HYDRODYNAMIC_MODEL_CHOICES = ("derivatives", "angle-of-attack")
-LIFT_DRAG_TERMS = ("K_D0", "K_D", "K_L0", "K_L", "K_M0", "K_M", "K_beta", "K_MR", "K_MY")
 # [damping] terms that the angle-of-attack model already contains (drag and lift).
 TRANSLATIONAL_DAMPING_TERMS = ("X_u", "Y_v", "Z_w", "X_uu", "Y_vv", "Z_ww", "Y_uv", "Z_uw",
                                "M_uw", "N_uv", "M_ww", "N_vv")
@@ -59,20 +64,22 @@ def _skew(a):
 class Environment:
     """Water and gravity."""
 
-    water_density_kgm3: float = 1025.0
-    gravity_ms2: float = 9.81
+    water_density_kgm3: float = param("kg/m^3", "density of the water", default=1025.0,
+                                      check="> 0", kernel="P_RHO", required=True)
+    gravity_ms2: float = param("m/s^2", "gravitational acceleration", default=9.81,
+                               check="> 0", kernel="P_G", required=True)
 
 
 @dataclass(frozen=True)
 class Inertia:
     """Inertia tensor about the body origin CO [kg m^2], products as I_xy = int x y dm."""
 
-    Ixx: float
-    Iyy: float
-    Izz: float
-    Ixy: float = 0.0
-    Ixz: float = 0.0
-    Iyz: float = 0.0
+    Ixx: float = param("kg m^2", "moment of inertia about x", kernel="P_IXX")
+    Iyy: float = param("kg m^2", "moment of inertia about y", kernel="P_IYY")
+    Izz: float = param("kg m^2", "moment of inertia about z", kernel="P_IZZ")
+    Ixy: float = param("kg m^2", "product of inertia int x y dm", default=0.0, kernel="P_IXY")
+    Ixz: float = param("kg m^2", "product of inertia int x z dm", default=0.0, kernel="P_IXZ")
+    Iyz: float = param("kg m^2", "product of inertia int y z dm", default=0.0, kernel="P_IYZ")
 
     def matrix(self) -> np.ndarray:
         """I_o (Fossen 2011, eq. 3.32): off-diagonal entries are minus the products."""
@@ -87,17 +94,22 @@ class Inertia:
 class RigidBody:
     """Mass, CG at zero moving-mass shift [m, body frame], inertia about CO."""
 
-    mass_kg: float
-    cg_m: tuple[float, float, float]
-    inertia: Inertia
+    mass_kg: float = param("kg", "rigid-body mass m (dry mass with ballast)", check="> 0",
+                           kernel="P_MASS")
+    # x_G moves with the moving mass (eq. 14): the packing derives it
+    cg_m: tuple[float, float, float] = param("m", "CG at zero moving-mass shift (body frame)",
+                                             kernel=(None, "P_YG0", "P_ZG0"))
+    inertia: Inertia = section("rigid_body.inertia_kgm2")
 
 
 @dataclass(frozen=True)
 class Hydrostatics:
     """Displaced volume at the neutral buoyancy-engine setting and the CB [m]."""
 
-    displaced_volume_m3: float
-    cb_m: tuple[float, float, float]
+    displaced_volume_m3: float = param("m^3", "displaced volume at the neutral bladder "
+                                       "setting", check="> 0", kernel="P_VOLUME")
+    cb_m: tuple[float, float, float] = param("m", "centre of buoyancy (body frame)",
+                                             kernel=("P_XB", "P_YB", "P_ZB"))
 
 
 @dataclass(frozen=True)
@@ -111,6 +123,9 @@ class AddedMass:
 
     def __post_init__(self):
         object.__setattr__(self, "derivatives", MappingProxyType(dict(self.derivatives)))
+
+    def __reduce__(self):  # a mappingproxy does not pickle
+        return type(self), (dict(self.derivatives),)
 
     def matrix(self) -> np.ndarray:
         """M_A = -[X_udot X_vdot ...; ...; N_udot ... N_rdot] (6x6)."""
@@ -129,6 +144,9 @@ class Damping:
     def __post_init__(self):
         object.__setattr__(self, "coefficients", MappingProxyType(dict(self.coefficients)))
 
+    def __reduce__(self):  # a mappingproxy does not pickle
+        return type(self), (dict(self.coefficients),)
+
 
 @dataclass(frozen=True)
 class LiftDrag:
@@ -139,23 +157,32 @@ class LiftDrag:
     yaw K_MY beta V^2. Used when ``Vehicle.hydrodynamic_model == "angle-of-attack"``.
     """
 
-    K_D0: float = 0.0
-    K_D: float = 0.0
-    K_L0: float = 0.0
-    K_L: float = 0.0
-    K_M0: float = 0.0
-    K_M: float = 0.0
-    K_beta: float = 0.0
-    K_MR: float = 0.0
-    K_MY: float = 0.0
+    K_D0: float = param("N s^2/m^2", "drag at zero angle of attack", default=0.0,
+                        kernel="P_KD0")
+    K_D: float = param("N s^2/(m^2 rad^2)", "induced drag per alpha^2", default=0.0,
+                       kernel="P_KD")
+    K_L0: float = param("N s^2/m^2", "lift at zero angle of attack", default=0.0,
+                        kernel="P_KL0")
+    K_L: float = param("N s^2/(m^2 rad)", "lift slope", default=0.0, kernel="P_KL")
+    K_M0: float = param("N s^2/m", "pitch moment at zero angle of attack", default=0.0,
+                        kernel="P_KM0")
+    K_M: float = param("N s^2/(m rad)", "pitch moment slope", default=0.0, kernel="P_KM")
+    K_beta: float = param("N s^2/(m^2 rad)", "side force per sideslip", default=0.0,
+                          kernel="P_KBETA")
+    K_MR: float = param("N s^2/(m rad)", "roll moment per sideslip", default=0.0,
+                        kernel="P_KMR")
+    K_MY: float = param("N s^2/(m rad)", "yaw moment per sideslip", default=0.0,
+                        kernel="P_KMY")
 
 
 @dataclass(frozen=True)
 class Thruster:
     """Main thruster along +x: X = %T * max_thrust_N (eq. 12, paper note 14)."""
 
-    max_thrust_N: float
-    position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    max_thrust_N: float = param("N", "thrust at 100 %", check=">= 0", kernel="P_MAX_THRUST")
+    position_m: tuple[float, float, float] = param("m", "thruster position (body frame)",
+                                                   default=(0.0, 0.0, 0.0),
+                                                   kernel=("P_XT", "P_YT", "P_ZT"))
 
 
 @dataclass(frozen=True)
@@ -166,19 +193,22 @@ class Fin:
     and about z, with a roll moment from the force acting at ``roll_arm_z_m``.
     """
 
-    force_coefficient: float
-    moment_coefficient: float
-    min_deg: float
-    max_deg: float
-    roll_arm_z_m: float = 0.0
+    force_coefficient: float = param("1/rad", "C_F of eq. 12")
+    moment_coefficient: float = param("1/rad", "C_M of eq. 12")
+    min_deg: float = param("deg", "smallest deflection")
+    max_deg: float = param("deg", "largest deflection")
+    roll_arm_z_m: float = param("m", "z of the rudder's centre of pressure (roll arm)",
+                                default=0.0, kernel="P_ZR")
 
 
 @dataclass(frozen=True)
 class TunnelThruster:
     """Stern or bow thruster, force along +y at ``position_m``, |F| <= max_thrust_N."""
 
-    max_thrust_N: float = 0.0
-    position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    max_thrust_N: float = param("N", "largest side force", default=0.0, check=">= 0",
+                                required=True)
+    position_m: tuple[float, float, float] = param("m", "thruster position (body frame)",
+                                                   default=(0.0, 0.0, 0.0), required=True)
 
 
 @dataclass(frozen=True)
@@ -190,14 +220,15 @@ class MovingMass:
     x_G = (m_mm (l_mx + Delta_l) + m_hx l_hx) / m_tot, with Table 2's numbers.
     """
 
-    mass_kg: float
-    stroke_min_m: float
-    stroke_max_m: float
-    cg_formula: str = "neutral-point"
-    rest_x_m: float = 0.0
-    hull_mass_kg: float = 0.0
-    hull_cg_x_m: float = 0.0
-    total_mass_kg: float = 0.0
+    mass_kg: float = param("kg", "moving mass m_mm")
+    stroke_min_m: float = param("m", "shortest shift Delta_l_mx (aft)")
+    stroke_max_m: float = param("m", "longest shift Delta_l_mx (forward)")
+    cg_formula: str = param("", "the reading of eq. 14", default="neutral-point",
+                            choices=CG_FORMULA_CHOICES)
+    rest_x_m: float = param("m", "l_mx of the printed eq. 14", default=0.0)
+    hull_mass_kg: float = param("kg", "m_hx of the printed eq. 14", default=0.0)
+    hull_cg_x_m: float = param("m", "l_hx of the printed eq. 14", default=0.0)
+    total_mass_kg: float = param("kg", "m_tot of the printed eq. 14", default=0.0)
 
     def cg_x(self, shift_m: float, rigid_body: RigidBody) -> float:
         """x_G [m] for a shift Delta_l_mx [m] (eq. 14)."""
@@ -221,20 +252,23 @@ class BuoyancyEngine:
     eq. 15, Delta_B = sqrt(Delta_V g) / (c_D A), kept for comparison (paper note 13).
     """
 
-    volume_min_L: float
-    volume_max_L: float
-    model: str = "archimedes"
-    max_change_N: float | None = None
-    drag_coefficient: float = 0.0
-    area_m2: float = 0.0
+    volume_min_L: float = param("L", "smallest bladder volume change (pumped in)")
+    volume_max_L: float = param("L", "largest bladder volume change (pumped out)")
+    model: str = param("", "the map from volume to buoyancy", default="archimedes",
+                       choices=BUOYANCY_MODEL_CHOICES)
+    max_change_N: float | None = param("N", "cap on |Delta_B|", default=None, check=">= 0")
+    drag_coefficient: float = param("", "c_D of the printed eq. 15", default=0.0)
+    area_m2: float = param("m^2", "A of the printed eq. 15", default=0.0)
 
 
 @dataclass(frozen=True)
 class Equations:
     """Sign structure of the equations of motion (paper notes 1 and 2)."""
 
-    coriolis: str = "fossen"
-    restoring: str = "fossen"
+    coriolis: str = param("", "sign structure of the Coriolis terms", default="fossen",
+                          choices=CORIOLIS_CHOICES)
+    restoring: str = param("", "sign structure of the restoring terms", default="fossen",
+                           choices=RESTORING_CHOICES)
 
 
 @dataclass(frozen=True)
@@ -246,14 +280,20 @@ class Energy:
     thrust power T u), a 2 W hotel load, a 1 kWh battery.
     """
 
-    pump_efficiency: float = 0.5
-    propulsive_efficiency: float = 0.4
-    thruster_standby_W: float = 0.5
-    hotel_W: float = 2.0
-    moving_mass_J_per_m: float = 50.0
-    fin_J_per_rad: float = 1.0
-    battery_Wh: float = 1000.0
-    atmospheric_pressure_Pa: float = 101325.0
+    pump_efficiency: float = param("", "hydraulic over electrical power of the pump",
+                                   default=0.5, check="(0, 1]")
+    propulsive_efficiency: float = param("", "thrust power over electrical power",
+                                         default=0.4, check="(0, 1]")
+    thruster_standby_W: float = param("W", "thruster electronics when on", default=0.5,
+                                      check=">= 0")
+    hotel_W: float = param("W", "hotel load (computer, sensors)", default=2.0, check=">= 0")
+    moving_mass_J_per_m: float = param("J/m", "energy per metre of moving-mass travel",
+                                       default=50.0, check=">= 0")
+    fin_J_per_rad: float = param("J/rad", "energy per radian of fin travel", default=1.0,
+                                 check=">= 0")
+    battery_Wh: float = param("Wh", "battery capacity", default=1000.0, check=">= 0")
+    atmospheric_pressure_Pa: float = param("Pa", "pressure at the surface",
+                                           default=101325.0, check=">= 0")
 
 
 @dataclass(frozen=True)
@@ -267,42 +307,55 @@ class Actuators:
     0.2 s lag, a thruster that spins up in 1 s.
     """
 
-    pump_rate_L_per_s: float = 0.01
-    pump_power_W: float = 10.0
-    pump_time_constant_s: float = 1.0
-    mass_shift_speed_m_per_s: float = 0.005
-    mass_shift_time_constant_s: float = 0.5
-    fin_rate_deg_per_s: float = 30.0
-    fin_time_constant_s: float = 0.2
-    thruster_time_constant_s: float = 1.0
+    pump_rate_L_per_s: float = param("L/s", "pump volume rate at the surface", default=0.01,
+                                     check="> 0")
+    pump_power_W: float = param("W", "pump electrical power", default=10.0, check="> 0")
+    pump_time_constant_s: float = param("s", "bladder lag", default=1.0, check="> 0")
+    mass_shift_speed_m_per_s: float = param("m/s", "moving-mass speed", default=0.005,
+                                            check="> 0")
+    mass_shift_time_constant_s: float = param("s", "moving-mass lag", default=0.5,
+                                              check="> 0")
+    fin_rate_deg_per_s: float = param("deg/s", "fin rate limit", default=30.0, check="> 0")
+    fin_time_constant_s: float = param("s", "fin lag", default=0.2, check="> 0")
+    thruster_time_constant_s: float = param("s", "thruster spin-up lag", default=1.0,
+                                            check="> 0")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Vehicle:
-    """A complete hybrid-underwater-glider description in SI units."""
+    """A complete hybrid-underwater-glider description in SI units.
 
-    name: str
-    length_m: float
-    diameter_m: float
-    environment: Environment
-    rigid_body: RigidBody
-    hydrostatics: Hydrostatics
-    added_mass: AddedMass
-    damping: Damping
-    thruster: Thruster
-    elevator: Fin
-    rudder: Fin
-    moving_mass: MovingMass
-    buoyancy_engine: BuoyancyEngine
-    stern_thruster: TunnelThruster = TunnelThruster()
-    bow_thruster: TunnelThruster = TunnelThruster()
-    equations: Equations = Equations()
-    hydrodynamic_model: str = "derivatives"
-    lift_drag: LiftDrag = LiftDrag()
-    energy: Energy = Energy()
-    actuators: Actuators = Actuators()
-    description: str = ""
-    source: str = ""
+    The fields are declared in the order of the vehicle file (:mod:`hugsim.params.schema`
+    reads them): the ``[vehicle]`` keys, then one section per field.
+    """
+
+    name: str = param("", "the vehicle's name", file_section="vehicle")
+    description: str = param("", "one line about it", default="", file_section="vehicle")
+    length_m: float = param("m", "hull length L (the fin coefficients' reference length)",
+                            check="> 0", file_section="vehicle")
+    diameter_m: float = param("m", "hull diameter (the free surface's hull height)",
+                              check="> 0", file_section="vehicle")
+    environment: Environment = section("environment")
+    rigid_body: RigidBody = section("rigid_body")
+    hydrostatics: Hydrostatics = section("hydrostatics")
+    added_mass: AddedMass = section("added_mass", default=AddedMass(), terms=ADDED_MASS_NAMES)
+    hydrodynamic_model: str = param("", "the hydrodynamic model", default="derivatives",
+                                    choices=HYDRODYNAMIC_MODEL_CHOICES,
+                                    file_section="hydrodynamics", file_key="model")
+    lift_drag: LiftDrag = section("lift_drag", default=LiftDrag())
+    damping: Damping = section("damping", default=Damping(), terms=DAMPING_TERMS,
+                               kernel="P_DAMPING")
+    thruster: Thruster = section("thruster")
+    elevator: Fin = section("elevator", exclude=("roll_arm_z_m",))
+    rudder: Fin = section("rudder")
+    stern_thruster: TunnelThruster = section("stern_thruster", default=TunnelThruster())
+    bow_thruster: TunnelThruster = section("bow_thruster", default=TunnelThruster())
+    moving_mass: MovingMass = section("moving_mass")
+    buoyancy_engine: BuoyancyEngine = section("buoyancy_engine")
+    equations: Equations = section("equations", default=Equations())
+    energy: Energy = section("energy", default=Energy())
+    actuators: Actuators = section("actuators", default=Actuators())
+    source: str = ""  # the file it was read from (not part of the file)
 
     def to_dict(self) -> dict:
         """Nested plain dictionaries of every field (JSON-ready)."""
@@ -342,6 +395,34 @@ class Vehicle:
             return float(np.sign(dv) * np.sqrt(abs(dv) * env.gravity_ms2)
                          / (eng.drag_coefficient * eng.area_m2))
         return env.water_density_kgm3 * env.gravity_ms2 * dv
+
+    def input_limits(self) -> dict[str, tuple[float, float]]:
+        """Admissible range of each input (``core.layout.INPUTS``) in SI units and
+        radians; :data:`INPUT_LIMIT_FIELDS` names the fields each comes from."""
+        return {
+            "buoyancy_change": self.buoyancy_change_limits_N(),
+            "mass_shift": (self.moving_mass.stroke_min_m, self.moving_mass.stroke_max_m),
+            "elevator": (np.radians(self.elevator.min_deg), np.radians(self.elevator.max_deg)),
+            "rudder": (np.radians(self.rudder.min_deg), np.radians(self.rudder.max_deg)),
+            "thrust": (0.0, 1.0),
+            "stern_thrust": (-self.stern_thruster.max_thrust_N,
+                             self.stern_thruster.max_thrust_N),
+            "bow_thrust": (-self.bow_thruster.max_thrust_N, self.bow_thruster.max_thrust_N),
+        }
+
+    def actuator_dynamics(self) -> dict[str, tuple[float, float]]:
+        """(lag time constant [s], rate limit [SI unit / s]) of each input with actuator
+        dynamics (``core.layout.ACTUATED_INPUTS``), from ``[actuators]``."""
+        a, env = self.actuators, self.environment
+        fin_rate = np.radians(a.fin_rate_deg_per_s)
+        # Delta_B = rho g Delta_V: the pump's volume rate as a buoyancy rate (for the eq. 15
+        # engine model this linear conversion is an approximation)
+        pump_rate = env.water_density_kgm3 * env.gravity_ms2 * a.pump_rate_L_per_s * 1e-3
+        return {"buoyancy_change": (a.pump_time_constant_s, pump_rate),
+                "mass_shift": (a.mass_shift_time_constant_s, a.mass_shift_speed_m_per_s),
+                "elevator": (a.fin_time_constant_s, fin_rate),
+                "rudder": (a.fin_time_constant_s, fin_rate),
+                "thrust": (a.thruster_time_constant_s, np.inf)}
 
     def buoyancy_change_limits_N(self) -> tuple[float, float]:
         """Admissible Delta_B range [N]: the volume limits, capped by ``max_change_N``."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 
+from .schema import sections, value_at
 from .vehicle import Vehicle
 
 
@@ -27,37 +28,27 @@ def _value(v) -> str:
 def vehicle_to_toml(vehicle: Vehicle, *, header: str = "",
                     notes: Mapping[str, str] | None = None,
                     provenance: Mapping[str, str] | None = None) -> str:
-    """The vehicle as TOML text (every value at full precision); ``provenance`` becomes a
-    final ``[provenance]`` table (who wrote the file; the loader ignores it)."""
+    """The vehicle as TOML text (every value at full precision), section by section as
+    :func:`hugsim.params.schema.sections` declares them; ``provenance`` becomes a final
+    ``[provenance]`` table (who wrote the file; the loader ignores it)."""
     notes = dict(notes or {})
-    d = vehicle.to_dict()
-    sections: list[tuple[str, dict]] = [
-        ("vehicle", {"name": d["name"], "description": d["description"],
-                     "length_m": d["length_m"], "diameter_m": d["diameter_m"]}),
-        ("environment", d["environment"]),
-        ("rigid_body", {k: v for k, v in d["rigid_body"].items() if k != "inertia"}),
-        ("rigid_body.inertia_kgm2", d["rigid_body"]["inertia"]),
-        ("hydrostatics", d["hydrostatics"]),
-        ("added_mass", d["added_mass"]["derivatives"]),
-        ("hydrodynamics", {"model": d["hydrodynamic_model"]}),
-    ]
-    if d["hydrodynamic_model"] == "angle-of-attack":
-        sections.append(("lift_drag", d["lift_drag"]))
-    sections += [("damping", d["damping"]["coefficients"])]
-    for name in ("thruster", "elevator", "rudder", "stern_thruster", "bow_thruster",
-                 "moving_mass", "buoyancy_engine", "equations", "energy", "actuators"):
-        table = {k: v for k, v in d[name].items() if v is not None}
-        if name == "elevator":
-            table.pop("roll_arm_z_m")  # the elevator has no roll arm in the file format
-        sections.append((name, table))
+    tables: list[tuple[str, dict]] = []
+    for sec in sections():
+        if sec.name == "lift_drag" and vehicle.hydrodynamic_model != "angle-of-attack":
+            continue  # the loader accepts [lift_drag] only with the angle-of-attack model
+        if sec.terms is not None:
+            table = dict(getattr(value_at(vehicle, sec.attrs), sec.mapping_attr))
+        else:
+            table = {f.key: value_at(vehicle, f.attrs) for f in sec.fields}
+        tables.append((sec.name, {k: v for k, v in table.items() if v is not None}))
     if provenance:
-        sections.append(("provenance", dict(provenance)))
+        tables.append(("provenance", dict(provenance)))
     lines = [f"# {line}" if line else "#" for line in header.splitlines()]
-    for section, table in sections:
-        lines += ["", f"[{section}]"]
+    for name, table in tables:
+        lines += ["", f"[{name}]"]
         for key, value in table.items():
             text = f"{key} = {_value(value)}"
-            note = notes.pop(f"{section}.{key}", None)
+            note = notes.pop(f"{name}.{key}", None)
             lines.append(f"{text:<39} # {note}" if note else text)
     if notes:
         raise ValueError(f"notes for unknown fields: {', '.join(sorted(notes))}")

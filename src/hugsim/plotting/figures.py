@@ -309,7 +309,7 @@ def _plot_velocities(result, axes, *, figure=None) -> Figure:
 
 def _plot_trajectory_3d(result, ax, *, figure=None) -> Figure:
     if ax is None:
-        fig = figure if figure is not None else _new_figure((8.0, 7.0))
+        fig = figure if figure is not None else new_figure((8.0, 7.0))
         fig.set_size_inches(8.0, 7.0)
         ax = fig.add_subplot(projection="3d")
         owned = True
@@ -317,7 +317,7 @@ def _plot_trajectory_3d(result, ax, *, figure=None) -> Figure:
         if getattr(ax, "name", None) != "3d":
             raise ValueError("plot_trajectory_3d needs a 3D axes, made with "
                              "fig.add_subplot(projection='3d')")
-        fig, owned = _root_figure(ax), False
+        fig, owned = root_figure(ax), False
     x, y, z = (np.asarray(result.state(n)) for n in ("x", "y", "z"))
     (line,) = ax.plot(x, y, z, color="tab:blue", lw=1.2, label="trajectory")
     line.set_gid("trajectory")
@@ -394,7 +394,7 @@ def _plot_attitude_and_inputs(result, axes, *, figure=None) -> Figure:
 # ------------------------------------------------------------------------------- helpers
 
 
-def _new_figure(figsize) -> Figure:
+def new_figure(figsize) -> Figure:
     """A new pyplot figure (shown by the caller's backend; the caller closes it)."""
     import matplotlib.pyplot as plt
 
@@ -404,7 +404,7 @@ def _new_figure(figsize) -> Figure:
 def _axes(axes, n, figure, *, nrows, ncols, figsize, order="C"):
     """(figure, flat list of n axes, whether this module made the figure)."""
     if axes is None:
-        fig = figure if figure is not None else _new_figure(figsize)
+        fig = figure if figure is not None else new_figure(figsize)
         fig.set_size_inches(*figsize)
         grid = np.asarray(fig.subplots(nrows, ncols, squeeze=False, sharex=True))
         flat = list(grid.ravel(order=order))
@@ -415,7 +415,7 @@ def _axes(axes, n, figure, *, nrows, ncols, figsize, order="C"):
     if len(flat) != n or not all(isinstance(a, Axes) for a in flat):
         raise ValueError(f"this figure needs {n} matplotlib Axes, got {len(flat)} "
                          f"object(s) in axes")
-    return _root_figure(flat[0]), flat, False
+    return root_figure(flat[0]), flat, False
 
 
 def _time_line(ax, t, values, gid, label, unit, color="tab:blue"):
@@ -444,7 +444,7 @@ def _horizontal_coordinate(result):
     return result.outputs()["horizontal_distance"], "horizontal distance travelled [m]"
 
 
-def _root_figure(ax) -> Figure:
+def root_figure(ax) -> Figure:
     """The top-level Figure of ``ax`` (also when it sits in a SubFigure)."""
     fig = ax.figure
     while not isinstance(fig, Figure):

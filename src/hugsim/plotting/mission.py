@@ -27,7 +27,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.transforms import blended_transform_factory
 
-from .figures import _new_figure, _root_figure, put_title, status_lines
+from .figures import new_figure, put_title, root_figure, status_lines
 
 __all__ = ["CONSUMER_LABELS", "MISSION_FIGURE_FILE", "PHASE_COLORS", "mission_figure",
            "save_mission_figure"]
@@ -115,7 +115,7 @@ def save_mission_figure(flown, path, *, dpi: int = 120) -> Path:
 def _mission_figure(flown, ax, *, figure=None) -> Figure:
     if ax is None:
         if figure is None:
-            fig = _new_figure(_FIGSIZE)
+            fig = new_figure(_FIGSIZE)
         else:
             fig = figure
             fig.set_size_inches(*_FIGSIZE)
@@ -127,7 +127,7 @@ def _mission_figure(flown, ax, *, figure=None) -> Figure:
             raise ValueError(f"mission_figure needs 2 matplotlib Axes (depth, energy), got "
                              f"{len(axes)} object(s) in ax")
         top, bottom = axes
-        fig, owned = _root_figure(top), False
+        fig, owned = root_figure(top), False
     result = flown.result
     n = len(result.t)
     distance = result.outputs()["horizontal_distance"] if n else np.zeros(0)

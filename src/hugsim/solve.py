@@ -1,0 +1,94 @@
+"""``solve(problem, solver) -> SimResult``: one problem, one solver, one outcome.
+
+The compiled solvers (:class:`~hugsim.solvers.Dopri5`, :class:`~hugsim.solvers.RK4`) run
+the whole integration in one call of :func:`hugsim.core.integrate.integrate`; the scipy
+solvers step scipy's ODE solvers (:mod:`hugsim.scipy_loop`). Both restart at every schedule
+breakpoint, sample the uniform output grid, locate the events, apply the same divergence
+guard (:func:`hugsim.core.integrate.check_state`) and say how the run ended as an
+:class:`~hugsim.outcome.Outcome`.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .core import integrate as K
+from .core.records import Guard, Schedule, Span, StepControl, Stops, Tableau
+from .errors import UserError
+from .events import builtin_stops
+from .inputs import Inputs
+from .outcome import kernel_outcome
+from .problem import Problem
+from .results import SimResult
+from .solvers import RK4, Dopri5, Scipy
+
+
+def kernel_stops(problem: Problem) -> tuple[Stops, dict[str, str]]:
+    """The problem's built-in events as the kernels' record, and their names; a UserError
+    if it has any other event."""
+    found = builtin_stops(problem.events)
+    if found is None:
+        raise UserError("the compiled solvers (Dopri5, RK4) and the ensembles take only the "
+                        "events depth_reached (at most one) and surfaced; solve other "
+                        "events with hugsim.solvers.Scipy")
+    depth, surface, names = found
+    return Stops(depth, surface), names
+
+
+class KernelSetup(NamedTuple):
+    """What the compiled driver needs of a problem and a solver besides the model's
+    parameters, the initial state and the output buffer."""
+
+    span: Span
+    schedule: Schedule
+    tableau: Tableau
+    control: StepControl
+    guard: Guard
+    stops: Stops
+    event_names: dict
+
+
+def kernel_setup(problem: Problem, solver: Dopri5 | RK4) -> KernelSetup:
+    """The kernel records of ``problem`` and ``solver`` (a UserError if the compiled
+    solvers cannot run the problem): the one set-up of every compiled integration."""
+    if not isinstance(solver, (Dopri5, RK4)):
+        raise UserError(f"solver = {solver!r}: the compiled path needs a compiled solver "
+                        "(hugsim.solvers.Dopri5 or RK4)")
+    if not isinstance(problem.inputs, Inputs):
+        raise UserError("the compiled solvers (Dopri5, RK4) need hugsim.Inputs schedules; "
+                        "solve a callable input u(t, x) with hugsim.solvers.Scipy")
+    stops, names = kernel_stops(problem)
+    tableau, control = solver.kernel()
+    return KernelSetup(problem.span(), problem.inputs.pack(), tableau, control,
+                       problem.guard.record(), stops, names)
+
+
+def solve(problem: Problem, solver: Dopri5 | RK4 | Scipy = Dopri5()) -> SimResult:
+    """Integrate ``problem`` with ``solver``.
+
+    Returns
+    -------
+    SimResult
+        With ``outcome`` (and ``status``: ``"completed"``, ``"event"`` when a terminal
+        event stopped it, ``"diverged"``), output up to the stop.
+    """
+    if isinstance(solver, Scipy):
+        from .scipy_loop import solve_scipy
+        return solve_scipy(problem, solver)
+    setup = kernel_setup(problem, solver)
+    model, span = problem.model, setup.span
+    out = np.full((span.grid.size, model.n_states), np.nan)
+    o = K.integrate(model.kernel_kind, model.params, np.array(problem.x0), *setup[:6], out)
+    t_out = span.grid[:o.n_out]
+    outcome = kernel_outcome(o, model.state_names, problem.guard, setup.event_names)
+    return SimResult(
+        t=t_out, states=out[:o.n_out], inputs=problem.inputs.evaluate(t_out), model=model,
+        outcome=outcome, t_final=float(o.t_final), x_final=np.array(o.y_final, dtype=float),
+        event_times={outcome.event: [outcome.t]} if outcome.status == "event" else {},
+        solver=dict(solver.options(), nfev=int(o.nfev), njev=0, nlu=0,
+                    n_steps=int(o.nsteps), n_rejected=int(o.nrejected),
+                    n_segments=int(span.cuts.size - 1)))
+
+__all__ = ["KernelSetup", "kernel_setup", "kernel_stops", "solve"]
