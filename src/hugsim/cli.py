@@ -34,11 +34,9 @@ import numpy as np
 
 from ._version import __version__
 from .errors import UserError
-from .inputs import InputLimitError
 from .model import MODEL_KINDS
 from .outputs import result_directory
 from .params import (
-    UnphysicalVehicleError,
     UnphysicalVehicleWarning,
     VehicleFileError,
     load_vehicle,
@@ -46,14 +44,14 @@ from .params import (
     validate_vehicle,
 )
 from .params.vehicle import CORIOLIS_CHOICES
-from .scenario import ScenarioError, load_scenario, run_scenario, scenario_names
+from .scenario import load_scenario, run_scenario, scenario_names
 from .simulate import METHODS
 
 EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
-# (TrimError, CalibrationError and SweepConfigError are ValueErrors)
-_USER_ERRORS = (UserError, VehicleFileError, UnphysicalVehicleError, ScenarioError,
-                InputLimitError, FileNotFoundError, ValueError)
+# bad input is the library's own UserError (every file, option and path error derives from
+# it); anything else is a bug in hugsim, reported with its traceback
+_USER_ERRORS = (UserError,)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -372,7 +370,7 @@ def _run(args) -> int:
                            figures=opts.figures and not args.no_figures)
     for w in [*caught, *more]:
         print(f"hugsim: warning: {w.message}", file=sys.stderr)
-    _print_summary(result, out, _listing(out))
+    print(result.report([("files", f"{out}/ ({', '.join(_listing(out))})")]))
     if not result.ok:
         print(f"hugsim: {result.message}. The data up to that point are in "
               f"{out} and are marked invalid (summary.json: \"valid\": false).", file=sys.stderr)
@@ -385,33 +383,6 @@ def _listing(directory: Path) -> list[str]:
     return sorted(p.name for p in directory.iterdir() if not p.name.startswith("."))
 
 
-def _print_summary(result, out: Path, written: list[str]) -> None:
-    s = result.summary()
-    rows = [
-        ("scenario", s["scenario"]), ("vehicle", s["vehicle"]), ("model", s["model"]),
-        ("status", s["status"] if result.ok else f"{s['status']} (INVALID RESULT)"),
-        ("message", s["message"]), ("simulated time", f"{s['t_final_s']:.6g} s"),
-    ]
-    if s["max_surge_speed_ms"] is not None:
-        rows += [
-            ("max surge speed", f"{s['max_surge_speed_ms']:.4f} m/s (99 % of it reached at "
-                                f"t = {s['time_to_99pct_of_max_surge_s']:.4g} s)"
-             if s["time_to_99pct_of_max_surge_s"] is not None else
-             f"{s['max_surge_speed_ms']:.4f} m/s"),
-            ("pitch range", "{:.2f} .. {:.2f} deg".format(*s["pitch_range_deg"])),
-            ("depth range", "{:.2f} .. {:.2f} m".format(*s["depth_range_m"])),
-            ("horizontal distance", f"{s['horizontal_distance_m']:.2f} m"),
-        ]
-    if s.get("energy"):
-        en = s["energy"]
-        rows.append(("energy used", f"{en['total_Wh']:.4g} Wh (cost of transport "
-                                    f"{en['cost_of_transport_J_per_m']:.4g} J/m)"))
-    rows.append(("files", f"{out}/ ({', '.join(written)})"))
-    width = max(len(k) for k, _ in rows)
-    for key, value in rows:
-        print(f"{key:<{width}}  {value}")
-
-
 def _mission_command(args) -> int:
     from .mission import load_mission, mission_names, plan_mission, run_mission
     from .mission.spec import check_mission
@@ -422,7 +393,7 @@ def _mission_command(args) -> int:
             print(f"{name:<16} {m.model:<12} vehicle {m.vehicle:<20} {m.description}")
         return EXIT_OK
     if args.mission is None:
-        raise ValueError("mission: give FILE_OR_NAME (a built-in mission, see hugsim mission "
+        raise UserError("mission: give FILE_OR_NAME (a built-in mission, see hugsim mission "
                          "--list, or a mission .toml file)")
     mission = load_mission(args.mission)
     if args.current is not None:
@@ -437,7 +408,7 @@ def _mission_command(args) -> int:
             print(f"hugsim: warning: {w.message}", file=sys.stderr)
         flown = run_mission(mission, plan=plan)
         flown.write_files(staged, figures=not args.no_figures)
-    _print_mission(flown, out, _listing(out))
+    print(flown.report([("files", f"{out}/ ({', '.join(_listing(out))})")]))
     result = flown.result
     if not result.ok:
         print(f"hugsim: {result.message}. The data up to that point are in "
@@ -446,66 +417,6 @@ def _mission_command(args) -> int:
     if result.status != "completed":
         print(f"hugsim: warning: the mission did not finish: {result.message}", file=sys.stderr)
     return EXIT_OK
-
-
-def _leg_check(entry: dict) -> str:
-    """One line of a leg's own check (see :func:`hugsim.mission.run_mission`)."""
-    if entry["mode"] == "glide":
-        turns = entry.get("turns", [])
-        if not turns:
-            return f"no turn checked; {entry.get('yoyos_completed', 0)} yo-yo(s)"
-        worst = max(abs(t["error_m"]) for t in turns)
-        return (f"{len(turns)} turns, max |error| {worst:.2f} m; "
-                f"{entry.get('yoyos_completed', 0)} yo-yo(s)")
-    if entry["mode"] == "propelled":
-        if "settled" not in entry:
-            return "-"
-        if not entry["settled"]:
-            return "did not settle (depth within 1 m, speed within 5 %)"
-        return (f"settled after {entry['settled_after_s']:.4g} s, then max depth error "
-                f"{entry['max_depth_error_after_settling_m']:.2f} m")
-    if entry["mode"] == "surface":
-        t = entry.get("surfaced_at_s")
-        return "did not surface" if t is None else f"surfaced at {t:.6g} s"
-    return "-"
-
-
-def _print_mission(flown, out: Path, written: list[str]) -> None:
-    result = flown.result
-    s = flown.summary()
-    header = ("leg", "mode", "name", "start-end [s]", "energy [Wh]", "CoT [J/m]", "check")
-    rows = []
-    for entry in s["legs"]:
-        energy = entry.get("total_energy_J")
-        cot = entry.get("cost_of_transport_J_per_m")
-        rows.append((str(entry["leg"]), entry["mode"],
-                     flown.mission.legs[entry["leg"] - 1].name or "-",
-                     f"{entry['start_s']:.6g}-{entry['end_s']:.6g}",
-                     "-" if energy is None else f"{energy / 3600.0:.4g}",
-                     "-" if cot is None else f"{cot:.4g}",
-                     _leg_check(entry)))
-    widths = [max(len(r[k]) for r in [header, *rows]) for k in range(len(header) - 1)]
-    for row in [header, *rows]:
-        print("  ".join(f"{c:<{w}}" for c, w in zip(row, widths, strict=False))
-              + "  " + row[-1])
-    totals = [
-        ("mission", s["mission"]), ("vehicle", s["vehicle"]), ("model", s["model"]),
-        ("status", s["status"] if result.ok else f"{s['status']} (INVALID RESULT)"),
-        ("message", s["message"]), ("simulated time", f"{s['t_final_s']:.6g} s"),
-    ]
-    if s["horizontal_distance_m"] is not None:
-        totals += [("depth range", "{:.2f} .. {:.2f} m".format(*s["depth_range_m"])),
-                   ("horizontal distance", f"{s['horizontal_distance_m']:.2f} m")]
-    if s.get("energy"):
-        en = s["energy"]
-        per = ", ".join(f"{k} {v / 3600.0:.3g}" for k, v in en["energy_J"].items())
-        totals += [("energy used", f"{en['total_Wh']:.4g} Wh ({per} Wh)"),
-                   ("cost of transport", f"{en['cost_of_transport_J_per_m']:.4g} J/m")]
-    totals.append(("files", f"{out}/ ({', '.join(written)})"))
-    width = max(len(k) for k, _ in totals)
-    print()
-    for key, value in totals:
-        print(f"{key:<{width}}  {value}")
 
 
 def _scenarios() -> int:
@@ -573,52 +484,19 @@ def _load_model(vehicle, kind, allow_unphysical, actuators=False):
     return GliderModel(veh, kind, actuators=bool(actuators))
 
 
-def _solve_trim(case, model, args):
-    from . import analysis
-    if case == "glide":
-        if args.glide_angle is None or args.speed is None:
-            raise ValueError("trim glide needs --glide-angle DEG and --speed MS")
-        return analysis.trim_glide(model, args.glide_angle, args.speed, thrust=args.thrust,
-                                   elevator_deg=args.elevator)
-    if case == "level":
-        if args.speed is None:
-            raise ValueError("trim level needs --speed MS")
-        return analysis.trim_level_flight(model, args.speed, pitch_control=args.pitch_control,
-                                          buoyancy_change=args.buoyancy,
-                                          mass_shift=args.mass_shift)
-    fixed = dict(buoyancy_change=args.buoyancy, mass_shift=args.mass_shift,
-                 thrust=args.thrust)
-    if case == "straight":
-        return analysis.trim_straight(model, dict(fixed, elevator=np.radians(args.elevator)))
-    return analysis.trim_spiral(model, rudder_deg=args.rudder, turn_rate_degs=args.turn_rate,
-                                elevator_deg=args.elevator, **fixed)
-
-
-def _clean(value: float) -> float:
-    """Solver zeros (|v| < 1e-12) and -0 print as 0."""
-    return 0.0 if abs(value) < 1e-12 else value
-
-
-def _print_point(op) -> None:
-    s = {k: _clean(v) if isinstance(v, float) and k != "residual_norm" else v
-         for k, v in op.summary().items()}
-    for key in ("states", "inputs"):
-        s[key] = {k: _clean(v) for k, v in s[key].items()}
-    print(f"operating point: {s['description']} ({s['vehicle']}, {s['model']} model)")
-    print(f"  speed {s['speed_ms']:.6g} m/s, angle of attack {s['angle_of_attack_deg']:.6g} deg,"
-          f" flight-path angle {s['flight_path_angle_deg']:.6g} deg, turn rate "
-          f"{s['turn_rate_degs']:.6g} deg/s")
-    print("  states: " + ", ".join(f"{k} = {v:.6g}" for k, v in s["states"].items()))
-    print("  inputs: " + ", ".join(f"{k} = {v:.6g}" for k, v in s["inputs"].items()))
-    print(f"  net ballast {1000 * s['net_ballast_kg']:.6g} g; residual {s['residual_norm']:.3g}")
-
-
 def _trim_command(args) -> int:
     import json
-    kind = args.model or ("6dof" if args.case == "spiral" else "longitudinal")
-    model = _load_model(args.vehicle, kind, args.allow_unphysical, args.actuators)
-    op = _solve_trim(args.case, model, args)
-    _print_point(op)
+
+    from .analysis import TrimCase
+    case = TrimCase(args.case, glide_angle_deg=args.glide_angle, speed_ms=args.speed,
+                    pitch_control=args.pitch_control, rudder_deg=args.rudder,
+                    turn_rate_degs=args.turn_rate, buoyancy_change_N=args.buoyancy,
+                    mass_shift_m=args.mass_shift, thrust=args.thrust,
+                    elevator_deg=args.elevator)
+    model = _load_model(args.vehicle, args.model or case.model_kind, args.allow_unphysical,
+                        args.actuators)
+    op = case.solve(model)
+    print(op.report())
     if args.json is not None:
         args.json.write_text(json.dumps(op.summary(), indent=2) + "\n")
         print(f"  written to {args.json}")
@@ -626,7 +504,7 @@ def _trim_command(args) -> int:
 
 
 def _linearize_command(args) -> int:
-    from .analysis import linearize
+    from .analysis import TrimCase, linearize
     from .analysis.modes import format_modes
     from .params import resolve_vehicle_path
     try:
@@ -636,54 +514,37 @@ def _linearize_command(args) -> int:
         scenario = load_scenario(args.target)
     if scenario is None:
         if args.at is None:
-            raise ValueError("linearize VEHICLE needs --at (level:SPEED, glide:ANGLE_DEG:SPEED, "
+            raise UserError("linearize VEHICLE needs --at (level:SPEED, glide:ANGLE_DEG:SPEED, "
                              "straight or spiral:RUDDER_DEG)")
         vehicle, kind = args.target, args.model or "longitudinal"
     else:
         vehicle, kind = scenario.vehicle, args.model or scenario.model
     if args.save is not None and args.save.suffix not in (".npz", ".json", ".mat"):
-        raise ValueError(f"--save {args.save}: unknown matrix file type {args.save.suffix!r} "
+        raise UserError(f"--save {args.save}: unknown matrix file type {args.save.suffix!r} "
                          "(use .npz, .json or .mat)")
     if not 0 < args.validity_tolerance < 100:
-        raise ValueError(f"--validity-tolerance {args.validity_tolerance:g}: must be a "
+        raise UserError(f"--validity-tolerance {args.validity_tolerance:g}: must be a "
                          "percentage in (0, 100)")
     if not (math.isfinite(args.validity_horizon) and args.validity_horizon >= 1):
-        raise ValueError(f"--validity-horizon {args.validity_horizon:g}: must be at least 1 s")
-    at = args.at or "straight"
-    parts = at.split(":")
-    case = parts[0]
-    trim_args = argparse.Namespace(glide_angle=None, speed=None, pitch_control="elevator",
-                                   rudder=None, turn_rate=None, buoyancy=0.0, mass_shift=0.0,
-                                   thrust=0.0, elevator=0.0)
-    try:
-        if case == "level" and len(parts) == 2:
-            trim_args.speed = float(parts[1])
-        elif case == "glide" and len(parts) == 3:
-            trim_args.glide_angle, trim_args.speed = float(parts[1]), float(parts[2])
-        elif case == "spiral" and len(parts) == 2:
-            trim_args.rudder, kind = float(parts[1]), "6dof"
-        elif not (case == "straight" and len(parts) == 1):
-            raise ValueError
-    except ValueError:
-        raise ValueError(f"--at {at!r} is not one of level:SPEED, glide:ANGLE_DEG:SPEED, "
-                         "straight, spiral:RUDDER_DEG") from None
+        raise UserError(f"--validity-horizon {args.validity_horizon:g}: must be at least 1 s")
+    case = TrimCase.parse(args.at or "straight")
+    if case.case == "spiral":
+        kind = "6dof"
     actuators = args.actuators if args.actuators is not None else (
         scenario is not None and scenario.actuators)
     model = _load_model(vehicle, kind, args.allow_unphysical, actuators)
-    if case == "straight" and scenario is not None:
+    if case.case == "straight" and scenario is not None:  # the scenario's commands at t = 0
         from .inputs import inputs_from_table
-        u0 = inputs_from_table(scenario.inputs, model.vehicle).evaluate([0.0])[0]
-        names = model.input_names
-        trim_args.buoyancy = u0[names.index("buoyancy_change")]
-        trim_args.mass_shift = u0[names.index("mass_shift")]
-        trim_args.thrust = u0[names.index("thrust")]
-        trim_args.elevator = np.degrees(u0[names.index("elevator")])
-    for name in ("buoyancy", "mass_shift", "thrust", "elevator"):
-        if getattr(args, name) is not None:
-            setattr(trim_args, name, getattr(args, name))
-    op = _solve_trim(case, model, trim_args)
+        u0 = dict(zip(model.input_names, inputs_from_table(
+            scenario.inputs, model.vehicle).evaluate([0.0])[0], strict=True))
+        case = case.with_inputs(buoyancy_change_N=u0["buoyancy_change"],
+                                mass_shift_m=u0["mass_shift"], thrust=u0["thrust"],
+                                elevator_deg=math.degrees(u0["elevator"]))
+    case = case.with_inputs(buoyancy_change_N=args.buoyancy, mass_shift_m=args.mass_shift,
+                            thrust=args.thrust, elevator_deg=args.elevator)
+    op = case.solve(model)
     lin = linearize(op)
-    _print_point(op)
+    print(op.report())
     print(f"linear model: {len(lin.state_names)} states, {len(lin.input_names)} inputs; "
           f"finite-difference error estimate {lin.step_error:.2g}")
     print(format_modes(lin.modes()))

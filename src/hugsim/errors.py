@@ -13,9 +13,14 @@ class UserError(ValueError):
     """Bad input: a file, a value, a name or an output path the user can fix."""
 
 
+class MissingFileError(UserError, FileNotFoundError):
+    """An input file (vehicle, scenario, mission, sweep, calibration, series) that does not
+    exist."""
+
+
 class OutputPathError(UserError):
     """An output location hugsim will not write: it holds what hugsim did not write, it is
     a symbolic link, its folder cannot be written, or another hugsim process is writing it."""
 
 
-__all__ = ["OutputPathError", "UserError"]
+__all__ = ["MissingFileError", "OutputPathError", "UserError"]

@@ -1,5 +1,5 @@
 """The package's built-in TOML files (vehicle presets, scenarios, missions) and reading
-TOML with errors that name the file. Imports nothing else of hugsim, so every layer may use
+TOML with errors that name the file. Imports only hugsim.errors, so every layer may use
 it.
 """
 
@@ -8,6 +8,8 @@ from __future__ import annotations
 import tomllib
 from importlib import resources
 from pathlib import Path
+
+from .errors import MissingFileError
 
 
 def builtin_dir(folder: str) -> Path:
@@ -35,14 +37,24 @@ def resolve_builtin(name_or_path: str | Path, folder: str, what: str, error: typ
                         f"{builtin_word} ({builtin_word}s: {', '.join(names)})")
         return builtin_dir(folder) / f"{name_or_path}.toml"
     if not path.is_file():
-        raise FileNotFoundError(f"{what} file not found: {path}")
+        raise MissingFileError(f"{what} file not found: {path}")
     return path
 
 
 def read_toml(path: Path, error: type[Exception], label: str | None = None) -> dict:
     """The parsed tables of a TOML file; invalid TOML raises ``error`` naming ``label``
     (default: the path)."""
+    where = label or path
     try:
-        return tomllib.loads(Path(path).read_text())
+        text = Path(path).read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"{where}: not UTF-8 text (TOML files are UTF-8): byte {exc.start} "
+                    f"is {exc.object[exc.start:exc.start + 1]!r}") from None
+    except OSError as exc:
+        raise error(f"{where}: cannot be read: {exc.strerror or exc}") from None
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise error(f"{label or path}: not valid TOML: {exc}") from None
+        raise error(f"{where}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise error(f"{where}: not valid TOML: nested too deeply") from None

@@ -57,16 +57,16 @@ class Schedule:
         object.__setattr__(self, "times_s", times)
         object.__setattr__(self, "values", values)
         if self.interpolation not in INTERPOLATIONS:
-            raise ValueError(f"interpolation = {self.interpolation!r} is not one of "
+            raise UserError(f"interpolation = {self.interpolation!r} is not one of "
                              f"{', '.join(INTERPOLATIONS)}")
         if len(times) == 0 or len(times) != len(values):
-            raise ValueError(f"times_s ({len(times)}) and values ({len(values)}) must be "
+            raise UserError(f"times_s ({len(times)}) and values ({len(values)}) must be "
                              "non-empty and of equal length")
         for name, seq in (("times_s", times), ("values", values)):
             if not np.all(np.isfinite(seq)):
-                raise ValueError(f"{name} = {list(seq)} must be finite")
+                raise UserError(f"{name} = {list(seq)} must be finite")
         if np.any(np.diff(times) <= 0):
-            raise ValueError(f"times_s = {list(times)} must be strictly increasing")
+            raise UserError(f"times_s = {list(times)} must be strictly increasing")
 
     @classmethod
     def constant(cls, value: float) -> Schedule:
@@ -112,7 +112,7 @@ class Inputs:
         self.schedules: dict[str, Schedule] = {}
         for name, sched in merged.items():
             if name not in INPUT_NAMES:
-                raise ValueError(f"unknown input {name!r} (inputs: {', '.join(INPUT_NAMES)})")
+                raise UserError(f"unknown input {name!r} (inputs: {', '.join(INPUT_NAMES)})")
             if not isinstance(sched, Schedule):
                 sched = Schedule.constant(float(sched))
             self.schedules[name] = sched
@@ -176,16 +176,16 @@ def inputs_from_table(table: Mapping, vehicle, where: str = "inputs") -> Inputs:
     schedules: dict[str, Schedule] = {}
     for key, spec in table.items():
         if key not in FILE_INPUTS:
-            raise ValueError(f"{where}: unknown input {key!r} (allowed: "
+            raise UserError(f"{where}: unknown input {key!r} (allowed: "
                              f"{', '.join(FILE_INPUTS)})")
         name, factor = FILE_INPUTS[key]
         if name in schedules:
-            raise ValueError(f"{where}: {key} sets {name} a second time (give either "
+            raise UserError(f"{where}: {key} sets {name} a second time (give either "
                              "buoyancy_change_N or bladder_volume_L)")
         try:
             sched = schedule_from_spec(spec)
         except ValueError as exc:
-            raise ValueError(f"{where}.{key}: {exc}") from None
+            raise UserError(f"{where}.{key}: {exc}") from None
         if factor is None:
             sched = sched.map(vehicle.buoyancy_change_N)
         elif factor != 1.0:
@@ -197,16 +197,16 @@ def inputs_from_table(table: Mapping, vehicle, where: str = "inputs") -> Inputs:
 def schedule_from_spec(spec) -> Schedule:
     """A :class:`Schedule` from a file value: a number, or {times_s, values, interpolation}."""
     if isinstance(spec, bool):
-        raise ValueError(f"{spec!r} is not a number or a schedule table")
+        raise UserError(f"{spec!r} is not a number or a schedule table")
     if isinstance(spec, (int, float)):
         return Schedule.constant(float(spec))
     if not isinstance(spec, Mapping):
-        raise ValueError(f"{spec!r} is not a number or a schedule table")
+        raise UserError(f"{spec!r} is not a number or a schedule table")
     unknown = set(spec) - {"times_s", "values", "interpolation"}
     if unknown:
-        raise ValueError(f"unknown schedule keys {sorted(unknown)} (allowed: times_s, values, "
+        raise UserError(f"unknown schedule keys {sorted(unknown)} (allowed: times_s, values, "
                          "interpolation)")
     if "times_s" not in spec or "values" not in spec:
-        raise ValueError("a schedule table needs times_s and values")
+        raise UserError("a schedule table needs times_s and values")
     return Schedule(tuple(spec["times_s"]), tuple(spec["values"]),
                     spec.get("interpolation", "previous"))

@@ -12,6 +12,7 @@ import numpy as np
 from .core import layout as L
 from .core.actuator_dynamics import pump_power_rate_limit
 from .core.rhs import KIND_6DOF, KIND_LONGITUDINAL, STATUS_SINGULAR, model_rhs, surfacing_depth
+from .errors import UserError
 from .params.schema import file_fields, sections, value_at
 from .params.vehicle import ADDED_MASS_NAMES, Vehicle
 
@@ -49,10 +50,10 @@ def check_current(current_ms, kind: str) -> tuple[float, float, float]:
     except (TypeError, ValueError):
         values = ()
     if len(values) != 3 or not all(np.isfinite(values)):
-        raise ValueError(f"current_ms = {current_ms!r}: must be three finite numbers "
+        raise UserError(f"current_ms = {current_ms!r}: must be three finite numbers "
                          "(north, east, down) in m/s")
     if kind == "longitudinal" and values[1] != 0.0:
-        raise ValueError(f"current_ms = {current_ms!r}: the longitudinal model moves in the "
+        raise UserError(f"current_ms = {current_ms!r}: the longitudinal model moves in the "
                          "north-down plane and takes no east component (use model = '6dof')")
     return values
 
@@ -178,12 +179,12 @@ class GliderModel:
     def __init__(self, vehicle: Vehicle, kind: str = "6dof", *, actuators: bool = False,
                  free_surface: bool = False, current_ms=(0.0, 0.0, 0.0)):
         if kind not in MODEL_KINDS:
-            raise ValueError(f"model = {kind!r} is not one of {', '.join(MODEL_KINDS)}")
+            raise UserError(f"model = {kind!r} is not one of {', '.join(MODEL_KINDS)}")
         current = check_current(current_ms, kind)
         if kind == "longitudinal":
             obstacles = longitudinal_obstacles(vehicle)
             if obstacles:
-                raise ValueError("the longitudinal model needs an invariant vertical plane: "
+                raise UserError("the longitudinal model needs an invariant vertical plane: "
                                  + "; ".join(obstacles))
         self.vehicle = vehicle
         self.kind = kind
@@ -238,7 +239,7 @@ class GliderModel:
         x = np.ascontiguousarray(x, dtype=float)
         u = np.ascontiguousarray(u, dtype=float)
         if x.shape != (self.n_states,) or u.shape != (self.n_inputs,):
-            raise ValueError(f"dynamics needs x of shape ({self.n_states},) and u of shape "
+            raise UserError(f"dynamics needs x of shape ({self.n_states},) and u of shape "
                              f"({self.n_inputs},), got {x.shape} and {u.shape}")
         dx = np.empty(self.n_states)
         if model_rhs(self.kernel_kind, x, u, self.params, self.work, dx) == STATUS_SINGULAR:

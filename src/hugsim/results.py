@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -326,6 +327,30 @@ class SimResult:
         np.savetxt(path, table, delimiter=",", header=header, comments="", fmt="%.10g")
         return path
 
+    def report(self, extra_rows: Sequence[tuple[str, str]] = ()) -> str:
+        """What ``hugsim run`` prints: the run's status and main figures, one per line
+        (with ``extra_rows`` after them)."""
+        s = self.summary()
+        rows = [
+            ("scenario", s["scenario"]), ("vehicle", s["vehicle"]), ("model", s["model"]),
+            ("status", s["status"] if self.ok else f"{s['status']} (INVALID RESULT)"),
+            ("message", s["message"]), ("simulated time", f"{s['t_final_s']:.6g} s"),
+        ]
+        if s["max_surge_speed_ms"] is not None:
+            t99 = s["time_to_99pct_of_max_surge_s"]
+            rows += [
+                ("max surge speed", f"{s['max_surge_speed_ms']:.4f} m/s"
+                 + (f" (99 % of it reached at t = {t99:.4g} s)" if t99 is not None else "")),
+                ("pitch range", "{:.2f} .. {:.2f} deg".format(*s["pitch_range_deg"])),
+                ("depth range", "{:.2f} .. {:.2f} m".format(*s["depth_range_m"])),
+                ("horizontal distance", f"{s['horizontal_distance_m']:.2f} m"),
+            ]
+        if s.get("energy"):
+            en = s["energy"]
+            rows.append(("energy used", f"{en['total_Wh']:.4g} Wh (cost of transport "
+                                        f"{en['cost_of_transport_J_per_m']:.4g} J/m)"))
+        return aligned_rows([*rows, *extra_rows])
+
     def write_summary(self, path: str | Path, summary: dict | None = None) -> Path:
         """Write :meth:`summary` (or the ``summary`` given) as JSON."""
         path = Path(path)
@@ -353,6 +378,12 @@ class SimResult:
     def __repr__(self) -> str:
         return (f"SimResult({self.vehicle.name!r}, {self.model.kind}, status={self.status!r}, "
                 f"t_final={self.t_final:.6g} s, {len(self.t)} samples)")
+
+
+def aligned_rows(rows: Sequence[tuple[str, str]]) -> str:
+    """``key  value`` lines with the values aligned."""
+    width = max((len(k) for k, _ in rows), default=0)
+    return "\n".join(f"{key:<{width}}  {value}" for key, value in rows)
 
 
 def _runs(flags: np.ndarray) -> list[tuple[int, int]]:

@@ -411,3 +411,24 @@ def test_run_rejects_a_bad_current(cli, value):
     with pytest.raises(SystemExit) as exc:
         cli("run", "paper-thruster", "--current", value)
     assert exc.value.code == 2
+
+
+# ---------------------------------------------------------------------- exit codes
+
+def test_only_the_librarys_user_errors_exit_2(cli, workdir, monkeypatch):
+    """A plain ValueError inside hugsim is a bug (exit 3, with its traceback); a UserError
+    is bad input (exit 2, one line)."""
+    import hugsim.scenario as scenario_module
+
+    def broken(*args, **kwargs):
+        raise ValueError("an internal invariant failed")
+
+    monkeypatch.setattr(scenario_module, "load_scenario", broken)
+    monkeypatch.setattr(sys.modules["hugsim.cli"], "load_scenario", broken)
+    code, _, err = cli("run", "paper-thruster", "--no-figures")
+    assert code == 3 and "Traceback" in err and "internal error" in err
+    code, _, err = cli("run", "no-such-scenario", "--no-figures")
+    assert code == 3  # the patched loader raises for any name
+    monkeypatch.undo()
+    code, _, err = cli("run", "no-such-scenario", "--no-figures")
+    assert code == 2 and "Traceback" not in err and "no-such-scenario" in err

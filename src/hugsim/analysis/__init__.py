@@ -1,5 +1,6 @@
 """Operating points, linearization, modal analysis and the linear range of a GliderModel."""
 
+from .cases import TrimCase
 from .linearize import LinearModel, linearize, linearize_function, to_nlsys
 from .modes import Mode, format_modes, modes, stability_verdict
 from .trim import (
@@ -24,7 +25,7 @@ from .validity import (
 
 __all__ = [
     "LinearModel", "LinearRange", "Mode", "OperatingPoint", "StepComparison", "StepRunStopped",
-    "TrimError", "compare_step", "find_operating_point", "format_linear_ranges",
+    "TrimCase", "TrimError", "compare_step", "find_operating_point", "format_linear_ranges",
     "format_modes", "linear_range", "linear_ranges", "linearize", "linearize_function",
     "modes", "shallowest_glide", "stability_verdict", "to_nlsys", "trim_glide",
     "trim_level_flight", "trim_spiral", "trim_straight",

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import UserError
 from ..model import GliderModel
 
 _EPS_CBRT = np.finfo(float).eps ** (1 / 3)
@@ -156,7 +157,7 @@ class LinearModel:
             mat["operating_point"] = json.dumps(data["operating_point"])
             savemat(path, mat)
         else:
-            raise ValueError(f"unknown matrix file type {path.suffix!r}: use .npz, .json or "
+            raise UserError(f"unknown matrix file type {path.suffix!r}: use .npz, .json or "
                              ".mat")
         return path
 
@@ -206,7 +207,7 @@ def linearize(point, *, u=None, outputs: Sequence[str] | None = None,
         elif name in EXTRA_OUTPUTS:
             units.append(EXTRA_OUTPUTS[name][0])
         else:
-            raise ValueError(f"unknown output {name!r} (states, or {', '.join(EXTRA_OUTPUTS)})")
+            raise UserError(f"unknown output {name!r} (states, or {', '.join(EXTRA_OUTPUTS)})")
 
     extra = [n for n in outputs if n not in model.state_names]
 

@@ -19,6 +19,7 @@ import numpy as np
 from scipy.optimize import least_squares, minimize_scalar
 
 from ..core.rhs import hydrodynamic_forces
+from ..errors import UserError
 from ..inputs import Inputs
 from ..model import GliderModel
 from ..params.vehicle import INPUT_LIMIT_FIELDS
@@ -29,7 +30,7 @@ _UNITS = {"speed": "m/s", "angle_of_attack": "rad", "flight_path_angle": "rad",
           "turn_rate": "rad/s"}
 
 
-class TrimError(ValueError):
+class TrimError(UserError):
     """No operating point: infeasible request or no convergence. The message says why."""
 
 
@@ -114,6 +115,26 @@ class OperatingPoint:
             "states": states, "inputs": inputs, "residual_norm": self.residual_norm,
         }
 
+    def report(self) -> str:
+        """The point in a few lines (what ``hugsim trim`` prints); solver zeros
+        (|v| < 1e-12) and -0 print as 0."""
+        def clean(value):
+            return 0.0 if abs(value) < 1e-12 else value
+
+        s = {k: clean(v) if isinstance(v, float) and k != "residual_norm" else v
+             for k, v in self.summary().items()}
+        for key in ("states", "inputs"):
+            s[key] = {k: clean(v) for k, v in s[key].items()}
+        return "\n".join([
+            f"operating point: {s['description']} ({s['vehicle']}, {s['model']} model)",
+            f"  speed {s['speed_ms']:.6g} m/s, angle of attack {s['angle_of_attack_deg']:.6g} "
+            f"deg, flight-path angle {s['flight_path_angle_deg']:.6g} deg, turn rate "
+            f"{s['turn_rate_degs']:.6g} deg/s",
+            "  states: " + ", ".join(f"{k} = {v:.6g}" for k, v in s["states"].items()),
+            "  inputs: " + ", ".join(f"{k} = {v:.6g}" for k, v in s["inputs"].items()),
+            f"  net ballast {1000 * s['net_ballast_kg']:.6g} g; residual "
+            f"{s['residual_norm']:.3g}"])
+
     def linearize(self, **kwargs):
         """The linear model about this point (see :func:`hugsim.analysis.linearize`)."""
         from .linearize import linearize
@@ -161,7 +182,7 @@ def find_operating_point(
     x0 = np.zeros(n_x) if x0 is None else np.array(x0, dtype=float)
     u0 = np.zeros(n_u) if u0 is None else np.array(u0, dtype=float)
     if x0.shape != (n_x,) or u0.shape != (n_u,):
-        raise ValueError(f"x0 needs {n_x} and u0 {n_u} values, got {x0.shape}, {u0.shape}")
+        raise UserError(f"x0 needs {n_x} and u0 {n_u} values, got {x0.shape}, {u0.shape}")
     constraints = dict(constraints or {})
     if steady is None:
         steady = tuple(s for s in STEADY_STATES if s in model.state_names)
@@ -171,18 +192,18 @@ def find_operating_point(
                                (constraints, OUTPUT_NAMES, "constraint")):
         for name in names:
             if name not in known:
-                raise ValueError(f"unknown {what} {name!r} (allowed: {', '.join(known)})")
+                raise UserError(f"unknown {what} {name!r} (allowed: {', '.join(known)})")
     actuator_states = model.state_names[model.n_body_states:]
     for name in free_states:
         if name in actuator_states:
-            raise ValueError(f"free state {name!r}: at a steady state an actuator rests at "
+            raise UserError(f"free state {name!r}: at a steady state an actuator rests at "
                              f"its command; free the input {name.removesuffix('_actual')!r}")
     ix = [model.state_names.index(s) for s in free_states]
     iu = [model.input_names.index(s) for s in free_inputs]
     idx = [model.state_names.index(s) for s in steady]
     n_unknown, n_eq = len(ix) + len(iu), len(idx) + len(constraints)
     if n_unknown == 0:
-        raise ValueError("no free states or inputs to solve for")
+        raise UserError("no free states or inputs to solve for")
     if n_eq < n_unknown:
         raise TrimError(f"{n_unknown} unknowns but only {n_eq} equations: fix more states "
                         "or inputs, or add constraints")
@@ -319,7 +340,7 @@ def trim_level_flight(model: GliderModel, speed_ms: float, *, pitch_control: str
     """Steady powered level flight at a speed: solves pitch, surge and heave velocity,
     thrust fraction and the pitch control (``"elevator"`` or ``"mass_shift"``)."""
     if pitch_control not in ("elevator", "mass_shift"):
-        raise ValueError(f"pitch_control = {pitch_control!r} must be 'elevator' or 'mass_shift'")
+        raise UserError(f"pitch_control = {pitch_control!r} must be 'elevator' or 'mass_shift'")
     label = f"level flight at {speed_ms:g} m/s"
     if not model.vehicle.thruster.max_thrust_N > 0:
         raise TrimError(f"{label} is infeasible: vehicle {model.vehicle.name!r} has no "
@@ -364,7 +385,7 @@ def trim_spiral(model: GliderModel, *, rudder_deg: float | None = None,
     if model.kind != "6dof":
         raise TrimError("a spiral needs the 6-DOF model (model = '6dof')")
     if (rudder_deg is None) == (turn_rate_degs is None):
-        raise ValueError("give exactly one of rudder_deg and turn_rate_degs")
+        raise UserError("give exactly one of rudder_deg and turn_rate_degs")
     rudder = math.radians(rudder_deg if rudder_deg is not None
                           else math.copysign(5.0, turn_rate_degs))
     inputs = dict(buoyancy_change=buoyancy_change, mass_shift=mass_shift, thrust=thrust,
@@ -386,7 +407,7 @@ def _input_vector(model, inputs: Mapping[str, float]) -> np.ndarray:
     u = np.zeros(model.n_inputs)
     for name, value in inputs.items():
         if name not in model.input_names:
-            raise ValueError(f"unknown input {name!r} (inputs: {', '.join(model.input_names)})")
+            raise UserError(f"unknown input {name!r} (inputs: {', '.join(model.input_names)})")
         u[model.input_names.index(name)] = value
     Inputs(inputs).check_limits(model)
     return u

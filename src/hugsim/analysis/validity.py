@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
+from ..errors import UserError
 from ..inputs import Inputs
 from ..simulate import simulate
 from .linearize import LinearModel, linearize
@@ -65,14 +66,14 @@ class StepComparison:
 
 def _check_horizon(t_end_s: float, dt_s: float) -> None:
     if not (math.isfinite(t_end_s) and t_end_s > 0):
-        raise ValueError(f"t_end_s = {t_end_s!r}: must be a positive number of seconds")
+        raise UserError(f"t_end_s = {t_end_s!r}: must be a positive number of seconds")
     if not (math.isfinite(dt_s) and 0 < dt_s <= t_end_s):
-        raise ValueError(f"dt_s = {dt_s!r}: must be positive and at most t_end_s = {t_end_s}")
+        raise UserError(f"dt_s = {dt_s!r}: must be positive and at most t_end_s = {t_end_s}")
 
 
 def _input_index(model, input_name: str) -> int:
     if input_name not in model.input_names:
-        raise ValueError(f"input {input_name!r} is not one of the model's inputs: "
+        raise UserError(f"input {input_name!r} is not one of the model's inputs: "
                          f"{', '.join(model.input_names)}")
     return model.input_names.index(input_name)
 
@@ -110,7 +111,7 @@ class _StepResponses:
         lo, hi = model.input_limits()[self.input_name]
         u0 = point.u[self.k]
         if not (math.isfinite(step) and step != 0 and lo <= u0 + step <= hi):
-            raise ValueError(
+            raise UserError(
                 f"step {step!r} of {self.input_name}: must be nonzero and keep the input "
                 f"within its travel [{lo:g}, {hi:g}] {model.input_units[self.k]} from the "
                 f"trim's {u0:g}, i.e. in [{lo - u0:g}, {hi - u0:g}]")
@@ -177,16 +178,16 @@ def linear_range(point, input_name: str, *, tolerance: float = 0.02,
     model moves, None. A step after which the nonlinear run diverges fails every state.
     """
     if not (0 < tolerance < 1):
-        raise ValueError(f"tolerance = {tolerance!r}: must be a fraction in (0, 1), "
+        raise UserError(f"tolerance = {tolerance!r}: must be a fraction in (0, 1), "
                          "e.g. 0.02 for 2 %")
     if not (0 < min_fraction < 1):
-        raise ValueError(f"min_fraction = {min_fraction!r}: must be in (0, 1)")
+        raise UserError(f"min_fraction = {min_fraction!r}: must be in (0, 1)")
     model = point.model
     k = _input_index(model, input_name)
     lo, hi = model.input_limits()[input_name]
     span = hi - lo
     if span <= 0:
-        raise ValueError(f"input {input_name!r} has no travel on vehicle "
+        raise UserError(f"input {input_name!r} has no travel on vehicle "
                          f"{model.vehicle.name!r} (limits [{lo:g}, {hi:g}])")
     u0 = point.u[k]
     room = {hi - u0: (hi - u0) / span, lo - u0: (u0 - lo) / span}  # largest step: fraction

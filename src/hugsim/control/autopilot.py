@@ -25,6 +25,7 @@ import math
 from dataclasses import KW_ONLY, dataclass, field
 from typing import TYPE_CHECKING
 
+from ..errors import UserError
 from .pid import PID
 
 if TYPE_CHECKING:
@@ -67,13 +68,13 @@ def wrap_angle(angle: float) -> float:
 def _check_gains(owner: str, **values: float) -> None:
     for name, value in values.items():
         if not (math.isfinite(value) and value >= 0):
-            raise ValueError(f"{owner}: {name} = {value} must be a finite number >= 0 (gains "
+            raise UserError(f"{owner}: {name} = {value} must be a finite number >= 0 (gains "
                              "are magnitudes: the autopilot applies the plant's sign itself)")
 
 
 def _state_index(model, name: str, owner: str) -> int:
     if name not in model.state_names:
-        raise ValueError(f"{owner} needs the state {name!r}, which the {model.kind} model "
+        raise UserError(f"{owner} needs the state {name!r}, which the {model.kind} model "
                          f"does not have (states: {', '.join(model.state_names)})")
     return model.state_names.index(name)
 
@@ -95,7 +96,7 @@ def _clip(value: float, limits: tuple[float, float]) -> float:
 def _speed_of(op) -> float:
     speed = op.outputs()["speed"]
     if not speed > 0:
-        raise ValueError(f"the operating point's speed = {speed} m/s must be > 0: the gains "
+        raise UserError(f"the operating point's speed = {speed} m/s must be > 0: the gains "
                          "are scaled to it (the fins need flow, and the depth rate per unit "
                          "of pitch is the speed)")
     return speed
@@ -133,7 +134,7 @@ class _Loop:
         self.index = _state_index(self.model, state, owner)
         self.limits = limits
         if not limits[0] <= self.bias <= limits[1]:
-            raise ValueError(f"{owner}: bias = {self.bias} is outside the {what} limits "
+            raise UserError(f"{owner}: bias = {self.bias} is outside the {what} limits "
                              f"{limits}")
         self.pid = _signed_pid(sign, self.kp, self.ki, self.kd, self.derivative_tau_s,
                                self.bias, *limits)
@@ -155,7 +156,7 @@ class PitchAutopilot(_Loop):
 
     def __post_init__(self):
         if self.actuator not in PITCH_ACTUATORS:
-            raise ValueError(f"PitchAutopilot: actuator = {self.actuator!r} is not one of "
+            raise UserError(f"PitchAutopilot: actuator = {self.actuator!r} is not one of "
                              f"{', '.join(PITCH_ACTUATORS)}")
         # both actuators pitch the nose down when positive: negative signed gains
         self._setup(_PITCH_GAINS[self.actuator], "theta", _limits(self.model, self.actuator),
@@ -166,7 +167,7 @@ class PitchAutopilot(_Loop):
         """Tuned gains for a level-flight operating point, the trim value of the actuator as
         bias; elevator gains scaled by (TUNING_SPEED_MS / speed)^2. ``gains`` override."""
         if actuator not in PITCH_ACTUATORS:
-            raise ValueError(f"PitchAutopilot: actuator = {actuator!r} is not one of "
+            raise UserError(f"PitchAutopilot: actuator = {actuator!r} is not one of "
                              f"{', '.join(PITCH_ACTUATORS)}")
         kp, ki, kd, tau = _PITCH_GAINS[actuator]
         if actuator == "elevator":
@@ -201,23 +202,23 @@ class DepthAutopilot(_Loop):
 
     def __post_init__(self):
         if self.actuator not in DEPTH_ACTUATORS:
-            raise ValueError(f"DepthAutopilot: actuator = {self.actuator!r} is not one of "
+            raise UserError(f"DepthAutopilot: actuator = {self.actuator!r} is not one of "
                              f"{', '.join(DEPTH_ACTUATORS)}")
         if self.actuator == "buoyancy_change":
             if self.pitch is not None:
-                raise ValueError("DepthAutopilot: pitch must be None for actuator = "
+                raise UserError("DepthAutopilot: pitch must be None for actuator = "
                                  "'buoyancy_change' (no inner pitch loop)")
             limits, what = _limits(self.model, self.actuator), self.actuator
         else:
             if not 0 < self.max_pitch_deg < 90:
-                raise ValueError(f"DepthAutopilot: max_pitch_deg = {self.max_pitch_deg} must "
+                raise UserError(f"DepthAutopilot: max_pitch_deg = {self.max_pitch_deg} must "
                                  "be in (0, 90)")
             m = math.radians(self.max_pitch_deg)
             limits, what = (-m, m), "pitch-reference"
             if self.pitch is None:
                 self.pitch = PitchAutopilot(self.model, self.actuator)
             elif self.pitch.actuator != self.actuator:
-                raise ValueError(f"DepthAutopilot: pitch.actuator = {self.pitch.actuator!r} "
+                raise UserError(f"DepthAutopilot: pitch.actuator = {self.pitch.actuator!r} "
                                  f"differs from actuator = {self.actuator!r}")
         # deeper (z_ref > z) needs the nose down, or less buoyancy: negative signed gains
         self._setup(_DEPTH_GAINS[self.actuator], "z", limits, -1.0, what)
@@ -231,7 +232,7 @@ class DepthAutopilot(_Loop):
         depth rate per pitch angle is the speed), the elevator's with its square.
         ``gains`` override the outer loop's."""
         if actuator not in DEPTH_ACTUATORS:
-            raise ValueError(f"DepthAutopilot: actuator = {actuator!r} is not one of "
+            raise UserError(f"DepthAutopilot: actuator = {actuator!r} is not one of "
                              f"{', '.join(DEPTH_ACTUATORS)}")
         kp, ki, kd, tau = _DEPTH_GAINS[actuator]
         if actuator == "buoyancy_change":
@@ -268,7 +269,7 @@ class SpeedAutopilot(_Loop):
     def __post_init__(self):
         max_thrust = self.model.vehicle.thruster.max_thrust_N
         if not max_thrust > 0:
-            raise ValueError(f"SpeedAutopilot: vehicle {self.model.vehicle.name!r} has no "
+            raise UserError(f"SpeedAutopilot: vehicle {self.model.vehicle.name!r} has no "
                              f"thruster (thruster.max_thrust_N = {max_thrust})")
         self._setup(_SPEED_GAINS, "u", _limits(self.model, "thrust"), 1.0, "thrust")
 
@@ -296,7 +297,7 @@ class HeadingAutopilot(_Loop):
 
     def __post_init__(self):
         if self.model.kind != "6dof":
-            raise ValueError(f"HeadingAutopilot needs the 6-DOF model (model = '6dof'); the "
+            raise UserError(f"HeadingAutopilot needs the 6-DOF model (model = '6dof'); the "
                              f"{self.model.kind!r} model has no heading psi and no rudder")
         # a positive rudder turns the nose to port (psi decreasing): negative signed gains
         self._setup(_HEADING_GAINS, "psi", _limits(self.model, "rudder"), -1.0, "rudder")

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import UserError
+
 
 @dataclass
 class LQR:
@@ -38,14 +40,14 @@ class LQR:
 
         op = linear.operating_point
         if op is None:
-            raise ValueError("the linear model has no operating point (linearize an "
+            raise UserError("the linear model has no operating point (linearize an "
                              "OperatingPoint)")
         for name in states:
             if name not in max_deviation:
-                raise ValueError(f"max_deviation has no entry for state {name!r}")
+                raise UserError(f"max_deviation has no entry for state {name!r}")
         for name in inputs:
             if name not in max_command:
-                raise ValueError(f"max_command has no entry for input {name!r}")
+                raise UserError(f"max_command has no entry for input {name!r}")
         sub = linear.subsystem(states=list(states), inputs=list(inputs), outputs=[])
         Q = np.diag([1.0 / max_deviation[s] ** 2 for s in states])
         R = np.diag([1.0 / max_command[u] ** 2 for u in inputs])

@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..errors import UserError
+
 
 @dataclass
 class PID:
@@ -34,10 +36,10 @@ class PID:
 
     def __post_init__(self):
         if not self.output_min < self.output_max:
-            raise ValueError(f"output_min = {self.output_min} must be below output_max = "
+            raise UserError(f"output_min = {self.output_min} must be below output_max = "
                              f"{self.output_max}")
         if self.derivative_tau_s < 0:
-            raise ValueError(f"derivative_tau_s = {self.derivative_tau_s} must be >= 0")
+            raise UserError(f"derivative_tau_s = {self.derivative_tau_s} must be >= 0")
 
     def reset(self) -> None:
         self.integral, self.derivative, self.last_measurement = 0.0, 0.0, None
@@ -45,7 +47,7 @@ class PID:
     def update(self, setpoint: float, measurement: float, dt: float) -> float:
         """One sample: the command for the next ``dt`` seconds."""
         if not dt > 0:
-            raise ValueError(f"dt = {dt} must be > 0")
+            raise UserError(f"dt = {dt} must be > 0")
         error = setpoint - measurement
         if self.last_measurement is not None:
             raw = (measurement - self.last_measurement) / dt

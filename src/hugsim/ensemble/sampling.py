@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import UserError
 from ..params.vehicle import Vehicle
 from .common import DISTRIBUTIONS
 from .paths import nominal_value, number, resolve_path
@@ -38,10 +39,10 @@ def grid(axes: Mapping[str, Sequence[float]] | None = None, /,
     for path, values in merged.items():
         if isinstance(values, (str, bytes, Mapping)) or not isinstance(values,
                                                                        (Sequence, np.ndarray)):
-            raise ValueError(f"grid axis {path!r} = {values!r} must be a list of numbers")
+            raise UserError(f"grid axis {path!r} = {values!r} must be a list of numbers")
         values = [number(v, f"grid axis {path!r} value") for v in values]
         if not values:
-            raise ValueError(f"grid axis {path!r} has no values")
+            raise UserError(f"grid axis {path!r} has no values")
         names.append(path)
         columns.append(values)
     return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*columns)]
@@ -56,50 +57,50 @@ def _distribution(path: str, spec, vehicle: Vehicle | None) -> tuple[str, float,
                 "normal": ("mean", "std"), "relative_uniform": ("nominal", "nominal_fraction"),
                 "relative_normal": ("nominal", "nominal_fraction")}
         if kind not in keys:
-            raise ValueError(f"distribution of {path!r}: kind = {kind!r} is not one of "
+            raise UserError(f"distribution of {path!r}: kind = {kind!r} is not one of "
                              f"{', '.join(DISTRIBUTIONS)}")
         allowed = keys[kind]
         unknown = sorted(set(spec) - set(allowed))
         if unknown:
-            raise ValueError(f"distribution of {path!r} ({kind}): unknown keys {unknown} "
+            raise UserError(f"distribution of {path!r} ({kind}): unknown keys {unknown} "
                              f"(allowed: kind, {', '.join(allowed)})")
         optional = ("nominal",)
         missing = [k for k in allowed if k not in spec and k not in optional]
         if missing:
-            raise ValueError(f"distribution of {path!r} ({kind}) needs {', '.join(missing)}")
+            raise UserError(f"distribution of {path!r} ({kind}) needs {', '.join(missing)}")
         values = [spec[k] for k in allowed if k in spec]
         spec = (kind, *values)
     if not isinstance(spec, Sequence) or isinstance(spec, str) or not spec:
-        raise ValueError(f"distribution of {path!r} = {spec!r} must be (kind, a, b)")
+        raise UserError(f"distribution of {path!r} = {spec!r} must be (kind, a, b)")
     kind, *args = spec
     if kind not in DISTRIBUTIONS:
-        raise ValueError(f"distribution of {path!r}: kind = {kind!r} is not one of "
+        raise UserError(f"distribution of {path!r}: kind = {kind!r} is not one of "
                          f"{', '.join(DISTRIBUTIONS)}")
     relative = kind.startswith("relative_")
     if relative and len(args) == 1:
         if vehicle is None:
-            raise ValueError(f"distribution of {path!r}: ({kind!r}, fraction) takes the "
+            raise UserError(f"distribution of {path!r}: ({kind!r}, fraction) takes the "
                              "nominal from the vehicle; pass vehicle= or give "
                              f"({kind!r}, nominal, fraction)")
         nominal = nominal_value(vehicle, path)
         if nominal is None:
-            raise ValueError(f"distribution of {path!r}: not set on vehicle "
+            raise UserError(f"distribution of {path!r}: not set on vehicle "
                              f"{vehicle.name!r}, so it has no nominal value")
         args = [nominal, *args]
     if len(args) != 2:
         names = {"uniform": "low, high", "loguniform": "low, high", "normal": "mean, std",
                  "relative_uniform": "nominal, fraction", "relative_normal": "nominal, fraction"}
-        raise ValueError(f"distribution of {path!r}: {kind!r} takes ({names[kind]}), got "
+        raise UserError(f"distribution of {path!r}: {kind!r} takes ({names[kind]}), got "
                          f"{args!r}")
     a, b = (number(x, f"distribution of {path!r}") for x in args)
     if kind in ("uniform", "loguniform") and not a <= b:
-        raise ValueError(f"distribution of {path!r}: low = {a} must be <= high = {b}")
+        raise UserError(f"distribution of {path!r}: low = {a} must be <= high = {b}")
     if kind == "loguniform" and not a > 0:
-        raise ValueError(f"distribution of {path!r}: loguniform needs low > 0, got {a}")
+        raise UserError(f"distribution of {path!r}: loguniform needs low > 0, got {a}")
     if kind == "normal" and b < 0:
-        raise ValueError(f"distribution of {path!r}: std = {b} must be >= 0")
+        raise UserError(f"distribution of {path!r}: std = {b} must be >= 0")
     if relative and b < 0:
-        raise ValueError(f"distribution of {path!r}: fraction = {b} must be >= 0")
+        raise UserError(f"distribution of {path!r}: fraction = {b} must be >= 0")
     return kind, a, b
 
 
@@ -147,7 +148,7 @@ def sample(distributions: Mapping[str, Any], n: int, seed: int | np.random.SeedS
     list of dict
     """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
-        raise ValueError(f"n = {n!r} must be a whole number >= 0")
+        raise UserError(f"n = {n!r} must be a whole number >= 0")
     specs = {}
     for path, spec in distributions.items():
         resolve_path(path)

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import MissingFileError
 from ..files import read_toml
 from ..model import MODEL_KINDS
 from ..outputs import result_file
@@ -106,7 +107,7 @@ def sweep_from_config(path: str | Path):
 
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"sweep config not found: {path}")
+        raise MissingFileError(f"sweep config not found: {path}")
     data = read_toml(path, SweepConfigError)
     where = str(path)
     for key, value in data.items():

@@ -293,6 +293,11 @@ class MissionResult:
     def mission(self) -> Mission:
         return self.plan.mission
 
+    @property
+    def phases(self) -> tuple[str, ...]:
+        """The phase names that ``phase`` indexes (:data:`PHASES`)."""
+        return PHASES
+
     def phase_names(self) -> np.ndarray:
         return np.array(PHASES)[self.phase]
 
@@ -301,6 +306,11 @@ class MissionResult:
         out["mission"] = self.mission.name
         out["legs"] = self.legs
         return out
+
+    def report(self, extra_rows=()) -> str:
+        """What ``hugsim mission`` prints (:func:`hugsim.mission.report.mission_report`)."""
+        from .report import mission_report
+        return mission_report(self, extra_rows)
 
     def write_files(self, directory: str | Path, *, figures: bool = True) -> None:
         """Write the mission's files into ``directory``: ``run.nc``, ``run.csv`` (with the

@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..errors import UserError
 from ..files import builtin_dir, builtin_names, read_toml, resolve_builtin
 from ..model import MODEL_KINDS, check_current
 from ..params import preset_names
@@ -52,7 +53,7 @@ LEG_MODES = ("glide", "propelled", "surface", "drift")
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 
 
-class MissionFileError(ValueError):
+class MissionFileError(UserError):
     """A mission file or value that cannot be used; the message names the file, the leg and
     the field."""
 

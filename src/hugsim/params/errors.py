@@ -2,8 +2,10 @@
 
 from dataclasses import dataclass
 
+from ..errors import UserError
 
-class VehicleFileError(ValueError):
+
+class VehicleFileError(UserError):
     """A vehicle file that cannot be read: unknown or missing field, wrong type, bad choice."""
 
 
@@ -20,7 +22,7 @@ class Finding:
         return f"{self.field} = {value}: {self.rule}"
 
 
-class UnphysicalVehicleError(ValueError):
+class UnphysicalVehicleError(UserError):
     """The vehicle violates physical-consistency rules (see ``findings``)."""
 
     def __init__(self, name: str, findings: list[Finding]):

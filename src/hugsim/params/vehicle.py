@@ -23,7 +23,7 @@ from ..core.layout import (  # noqa: F401  (re-exported: the file keys of these 
     LIFT_DRAG_TERMS,
     VELOCITY_LETTERS,
 )
-from .schema import param, section
+from .declare import param, section
 
 # the fields each input's limits come from (Vehicle.input_limits), for messages
 INPUT_LIMIT_FIELDS = {

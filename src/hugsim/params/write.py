@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 
+from ..errors import UserError
 from .schema import sections, value_at
 from .vehicle import Vehicle
 
@@ -21,7 +22,7 @@ def _value(v) -> str:
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_value(x) for x in v) + "]"
     if isinstance(v, float) and not math.isfinite(v):
-        raise ValueError(f"cannot write the non-finite number {v!r}")
+        raise UserError(f"cannot write the non-finite number {v!r}")
     return repr(float(v))
 
 
@@ -51,5 +52,5 @@ def vehicle_to_toml(vehicle: Vehicle, *, header: str = "",
             note = notes.pop(f"{name}.{key}", None)
             lines.append(f"{text:<39} # {note}" if note else text)
     if notes:
-        raise ValueError(f"notes for unknown fields: {', '.join(sorted(notes))}")
+        raise UserError(f"notes for unknown fields: {', '.join(sorted(notes))}")
     return "\n".join(lines).lstrip("\n") + "\n"

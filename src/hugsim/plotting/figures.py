@@ -32,6 +32,8 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from ..errors import UserError
+
 __all__ = [
     "FIGURE_FILES",
     "plot_attitude_and_inputs",
@@ -315,7 +317,7 @@ def _plot_trajectory_3d(result, ax, *, figure=None) -> Figure:
         owned = True
     else:
         if getattr(ax, "name", None) != "3d":
-            raise ValueError("plot_trajectory_3d needs a 3D axes, made with "
+            raise UserError("plot_trajectory_3d needs a 3D axes, made with "
                              "fig.add_subplot(projection='3d')")
         fig, owned = root_figure(ax), False
     x, y, z = (np.asarray(result.state(n)) for n in ("x", "y", "z"))
@@ -413,7 +415,7 @@ def _axes(axes, n, figure, *, nrows, ncols, figsize, order="C"):
         return fig, flat[:n], True
     flat = list(np.ravel(np.asarray(axes, dtype=object)))
     if len(flat) != n or not all(isinstance(a, Axes) for a in flat):
-        raise ValueError(f"this figure needs {n} matplotlib Axes, got {len(flat)} "
+        raise UserError(f"this figure needs {n} matplotlib Axes, got {len(flat)} "
                          f"object(s) in axes")
     return root_figure(flat[0]), flat, False
 

@@ -27,6 +27,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.transforms import blended_transform_factory
 
+from ..errors import UserError
 from .figures import new_figure, put_title, root_figure, status_lines
 
 __all__ = ["CONSUMER_LABELS", "MISSION_FIGURE_FILE", "PHASE_COLORS", "mission_figure",
@@ -124,7 +125,7 @@ def _mission_figure(flown, ax, *, figure=None) -> Figure:
     else:
         axes = list(np.ravel(np.asarray(ax, dtype=object)))
         if len(axes) != 2 or not all(isinstance(a, Axes) for a in axes):
-            raise ValueError(f"mission_figure needs 2 matplotlib Axes (depth, energy), got "
+            raise UserError(f"mission_figure needs 2 matplotlib Axes (depth, energy), got "
                              f"{len(axes)} object(s) in ax")
         top, bottom = axes
         fig, owned = root_figure(top), False
@@ -158,8 +159,6 @@ def _phase_runs(phase: np.ndarray) -> list[tuple[int, int, int]]:
 
 
 def _depth_panel(ax, flown, distance, depth, legs) -> None:
-    from ..mission.run import PHASES
-
     n = len(distance)
     phase = np.asarray(flown.phase)
     polylines: dict[int, list[np.ndarray]] = {}
@@ -170,7 +169,7 @@ def _depth_panel(ax, flown, distance, depth, legs) -> None:
             polylines.setdefault(p, []).append(np.column_stack([distance[a:stop],
                                                                 depth[a:stop]]))
     handles = []
-    for p, name in enumerate(PHASES):
+    for p, name in enumerate(flown.phases):
         if p not in set(phase.tolist()):
             continue
         segments = polylines.get(p, [])

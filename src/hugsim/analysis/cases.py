@@ -1,0 +1,95 @@
+"""Named trim cases as data: :class:`TrimCase` (the case and its numbers, in the units of
+the command line), solved on a model, and the ``level:SPEED`` spelling of
+``hugsim linearize --at``.
+
+``TrimCase("glide", glide_angle_deg=-25, speed_ms=0.3).solve(model)`` is
+:func:`~hugsim.analysis.trim_glide`; ``TrimCase.parse("spiral:10")`` the spiral with
+10 deg of rudder. The command line builds one from its options and prints what
+:meth:`OperatingPoint.report` gives.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from .trim import TrimError, trim_glide, trim_level_flight, trim_spiral, trim_straight
+
+CASES = ("glide", "level", "straight", "spiral")
+AT_SPELLINGS = "level:SPEED, glide:ANGLE_DEG:SPEED, straight, spiral:RUDDER_DEG"
+
+
+@dataclass(frozen=True)
+class TrimCase:
+    """A named operating point to solve for.
+
+    ``glide`` needs ``glide_angle_deg`` and ``speed_ms`` (``thrust`` > 0: thrust-assisted;
+    ``elevator_deg`` fixed); ``level`` needs ``speed_ms`` (``pitch_control``: the input
+    that trims pitch; ``buoyancy_change_N``, ``mass_shift_m`` fixed); ``straight`` holds
+    every input fixed; ``spiral`` (6-DOF) takes ``rudder_deg`` or solves it for
+    ``turn_rate_degs``.
+    """
+
+    case: str
+    glide_angle_deg: float | None = None
+    speed_ms: float | None = None
+    pitch_control: str = "elevator"
+    rudder_deg: float | None = None
+    turn_rate_degs: float | None = None
+    buoyancy_change_N: float = 0.0
+    mass_shift_m: float = 0.0
+    thrust: float = 0.0
+    elevator_deg: float = 0.0
+
+    def __post_init__(self):
+        if self.case not in CASES:
+            raise TrimError(f"trim case {self.case!r} is not one of {', '.join(CASES)}")
+        if self.case == "glide" and (self.glide_angle_deg is None or self.speed_ms is None):
+            raise TrimError("trim glide needs --glide-angle DEG and --speed MS")
+        if self.case == "level" and self.speed_ms is None:
+            raise TrimError("trim level needs --speed MS")
+
+    @property
+    def model_kind(self) -> str:
+        """The model kind the case needs by default: the spiral is 6-DOF."""
+        return "6dof" if self.case == "spiral" else "longitudinal"
+
+    @classmethod
+    def parse(cls, at: str, **fixed) -> TrimCase:
+        """A case from the ``--at`` spelling (:data:`AT_SPELLINGS`); ``fixed`` sets the other
+        fields (the held inputs)."""
+        case, *numbers = at.split(":")
+        names = {"level": ("speed_ms",), "glide": ("glide_angle_deg", "speed_ms"),
+                 "spiral": ("rudder_deg",), "straight": ()}.get(case)
+        try:
+            values = [float(x) for x in numbers]
+        except ValueError:
+            values = None
+        if names is None or values is None or len(values) != len(names) \
+                or not all(math.isfinite(v) for v in values):
+            raise TrimError(f"--at {at!r} is not one of {AT_SPELLINGS}")
+        return cls(case, **fixed, **dict(zip(names, values, strict=True)))
+
+    def with_inputs(self, **held) -> TrimCase:
+        """The same case with other held inputs (None values are ignored)."""
+        return dataclasses.replace(self, **{k: v for k, v in held.items() if v is not None})
+
+    def solve(self, model):
+        """The :class:`~hugsim.analysis.OperatingPoint` of this case on ``model``."""
+        if self.case == "glide":
+            return trim_glide(model, self.glide_angle_deg, self.speed_ms, thrust=self.thrust,
+                              elevator_deg=self.elevator_deg)
+        if self.case == "level":
+            return trim_level_flight(model, self.speed_ms, pitch_control=self.pitch_control,
+                                     buoyancy_change=self.buoyancy_change_N,
+                                     mass_shift=self.mass_shift_m)
+        fixed = dict(buoyancy_change=self.buoyancy_change_N, mass_shift=self.mass_shift_m,
+                     thrust=self.thrust)
+        if self.case == "straight":
+            return trim_straight(model, dict(fixed, elevator=math.radians(self.elevator_deg)))
+        return trim_spiral(model, rudder_deg=self.rudder_deg, turn_rate_degs=self.turn_rate_degs,
+                           elevator_deg=self.elevator_deg, **fixed)
+
+
+__all__ = ["AT_SPELLINGS", "CASES", "TrimCase"]
