@@ -16,22 +16,18 @@ import numpy as np
 from .core.records import Schedule as CoreSchedule
 from .core.schedule import MODE_LINEAR, MODE_PREVIOUS
 from .errors import UserError
-from .model import INPUT_NAMES, LATERAL_INPUTS, GliderModel
+from .model import INPUT_NAMES, INPUT_UNITS, LATERAL_INPUTS, GliderModel
 from .params.vehicle import INPUT_LIMIT_FIELDS
 
 INTERPOLATIONS = {"previous": MODE_PREVIOUS, "linear": MODE_LINEAR}
 
-# scenario-file key -> (model input, factor to SI or None for the buoyancy-engine map)
-FILE_INPUTS = {
-    "buoyancy_change_N": ("buoyancy_change", 1.0),
-    "bladder_volume_L": ("buoyancy_change", None),
-    "mass_shift_m": ("mass_shift", 1.0),
-    "elevator_deg": ("elevator", np.pi / 180),
-    "rudder_deg": ("rudder", np.pi / 180),
-    "thrust": ("thrust", 1.0),
-    "stern_thrust_N": ("stern_thrust", 1.0),
-    "bow_thrust_N": ("bow_thrust", 1.0),
-}
+# the file spelling of each SI unit of core.layout.INPUTS: (key suffix, factor to SI)
+_FILE_UNITS = {"N": ("_N", 1.0), "m": ("_m", 1.0), "rad": ("_deg", np.pi / 180),
+               "1": ("", 1.0)}
+# scenario-file key -> (model input, factor to SI, or None for the buoyancy-engine map)
+FILE_INPUTS = {f"{name}{_FILE_UNITS[unit][0]}": (name, _FILE_UNITS[unit][1])
+               for name, unit in zip(INPUT_NAMES, INPUT_UNITS, strict=True)}
+FILE_INPUTS["bladder_volume_L"] = ("buoyancy_change", None)  # the engine's volume
 
 
 class InputLimitError(UserError):
