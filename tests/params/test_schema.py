@@ -96,6 +96,15 @@ def test_a_declared_rule_reports_a_violation_naming_the_field(f):
     assert not any(x.field == f.path for x in validate_vehicle(vehicle))
 
 
+@pytest.mark.parametrize("sec, lo, hi", [(s, lo, hi) for s in sections() for lo, hi in s.ordered],
+                         ids=lambda x: getattr(x, "name", x))
+def test_a_declared_order_reports_limits_in_the_wrong_order(sec, lo, hi):
+    vehicle, _ = _base(sec.name)
+    findings = validate_vehicle(vary_vehicle(vehicle, {f"{sec.name}.{lo}": 1.0,
+                                                       f"{sec.name}.{hi}": -1.0}))
+    assert any(x.field == f"{sec.name}.{hi}" and "wrong order" in x.rule for x in findings)
+
+
 @pytest.mark.parametrize("f", [f for f in FIELDS if f.kernel], ids=lambda f: f.path)
 def test_a_field_with_a_kernel_slot_is_packed_there(f):
     vehicle, _ = _base(f.section)

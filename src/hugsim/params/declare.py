@@ -43,7 +43,8 @@ def param(unit: str = "", doc: str = "", *, default=MISSING, check: str | None =
 
 
 def section(name: str, *, default=MISSING, exclude: tuple[str, ...] = (),
-            terms: tuple[str, ...] | None = None, kernel: str | None = None):
+            terms: tuple[str, ...] | None = None, kernel: str | None = None,
+            ordered: tuple[tuple[str, str], ...] = ()):
     """A dataclass field of :class:`~hugsim.params.Vehicle` (or of a section) that the file
     holds as the section ``[name]``.
 
@@ -60,8 +61,12 @@ def section(name: str, *, default=MISSING, exclude: tuple[str, ...] = (),
     kernel
         For a mapping section: the :mod:`hugsim.core.layout` block its terms are packed
         into in ``terms`` order; None if the packing derives it.
+    ordered
+        Pairs of keys (lower, upper) that must be in order, e.g. ``("min_deg", "max_deg")``
+        (a rule of :func:`~hugsim.params.validate_vehicle`).
     """
-    metadata = {"section": name, "exclude": exclude, "terms": terms, "kernel": kernel}
+    metadata = {"section": name, "exclude": exclude, "terms": terms, "kernel": kernel,
+                "ordered": ordered}
     return dataclasses.field(default=default, metadata=metadata)
 
 

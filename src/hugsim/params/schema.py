@@ -56,6 +56,7 @@ class FileSection:
     terms: tuple[str, ...] | None = None  # a mapping section's allowed terms
     mapping_attr: str = ""  # ... and the attribute that holds them
     kernel: str | None = None  # ... and its kernel block
+    ordered: tuple[tuple[str, str], ...] = ()  # (lower, upper) keys that must be in order
 
 
 def _kind(hint, choices) -> str:
@@ -109,7 +110,8 @@ def _collect(cls, attrs, out: dict) -> None:
             fields = tuple(_file_field(name, g, sub_hints[g.name], chain + (g.name,), g.name)
                            for g in dataclasses.fields(sub)
                            if g.name not in md["exclude"] and "section" not in g.metadata)
-            out[name] = FileSection(name, chain, sub, required, fields)
+            out[name] = FileSection(name, chain, sub, required, fields,
+                                    ordered=md.get("ordered", ()))
             _collect(sub, chain, out)
 
 

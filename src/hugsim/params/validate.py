@@ -14,6 +14,7 @@ import numpy as np
 
 from .errors import Finding
 from .schema import file_fields, value_at
+from .schema import sections as all_sections
 from .vehicle import DISSIPATIVE_TERMS, DOF_LETTERS, VELOCITY_LETTERS, Vehicle
 
 _SYM_TOL = 1e-9
@@ -50,7 +51,8 @@ CHECKS = {
 
 
 def _declared(v: Vehicle, sections=None) -> list[Finding]:
-    """The checks that the vehicle's fields declare (``schema.param(check=...)``)."""
+    """The checks that the vehicle's fields and sections declare (``declare.param(check=
+    ...)``, ``declare.section(ordered=...)``)."""
     out = []
     for f in file_fields():
         if f.check is None or (sections is not None and f.section.split(".")[0] not in sections):
@@ -59,6 +61,13 @@ def _declared(v: Vehicle, sections=None) -> list[Finding]:
         test, rule = CHECKS[f.check]
         if value is not None and not test(value):
             out.append(Finding(f.path, value, rule))
+    for sec in all_sections():
+        if sections is not None and sec.name.split(".")[0] not in sections:
+            continue
+        obj = value_at(v, sec.attrs)
+        for lo_key, hi_key in sec.ordered:
+            out += _ordered(f"{sec.name}.{lo_key}", getattr(obj, lo_key),
+                            f"{sec.name}.{hi_key}", getattr(obj, hi_key))
     return out
 
 
@@ -149,16 +158,9 @@ def _ordered(field_lo, lo, field_hi, hi):
     return []
 
 
-def _limits(v: Vehicle) -> list[Finding]:
+def _buoyancy_model(v: Vehicle) -> list[Finding]:
     out = []
-    for name in ("elevator", "rudder"):
-        fin = getattr(v, name)
-        out += _ordered(f"{name}.min_deg", fin.min_deg, f"{name}.max_deg", fin.max_deg)
-    mm, be = v.moving_mass, v.buoyancy_engine
-    out += _ordered("moving_mass.stroke_min_m", mm.stroke_min_m,
-                    "moving_mass.stroke_max_m", mm.stroke_max_m)
-    out += _ordered("buoyancy_engine.volume_min_L", be.volume_min_L,
-                    "buoyancy_engine.volume_max_L", be.volume_max_L)
+    be = v.buoyancy_engine
     if be.model == "latifah-eq15":
         out.append(Finding("buoyancy_engine.model", be.model,
                            "eq. 15, sqrt(dV g)/(c_D A), is not dimensionally a force "
@@ -204,15 +206,14 @@ def _equations(v: Vehicle) -> list[Finding]:
 
 # the rules that read more than one field (the single-field ones are declared: CHECKS)
 RULES = {"inertia": _inertia, "mass_matrices": _mass_matrices, "damping": _damping,
-         "limits": _limits, "moving_mass": _moving_mass, "equations": _equations,
+         "buoyancy_model": _buoyancy_model, "moving_mass": _moving_mass, "equations": _equations,
          "lift_drag": _lift_drag}
 # the vehicle-file sections each rule reads
 RULE_SECTIONS = {
     "inertia": {"rigid_body"},
     "mass_matrices": {"rigid_body", "added_mass", "moving_mass"},
     "damping": {"damping"},
-    "limits": {"elevator", "rudder", "moving_mass", "buoyancy_engine", "thruster",
-               "stern_thruster", "bow_thruster"},
+    "buoyancy_model": {"buoyancy_engine"},
     "moving_mass": {"moving_mass", "rigid_body"},
     "equations": {"equations"},
     "lift_drag": {"lift_drag", "hydrodynamics"},

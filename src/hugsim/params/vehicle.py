@@ -346,12 +346,14 @@ class Vehicle:
     damping: Damping = section("damping", default=Damping(), terms=DAMPING_TERMS,
                                kernel="P_DAMPING")
     thruster: Thruster = section("thruster")
-    elevator: Fin = section("elevator", exclude=("roll_arm_z_m",))
-    rudder: Fin = section("rudder")
+    elevator: Fin = section("elevator", exclude=("roll_arm_z_m",),
+                            ordered=(("min_deg", "max_deg"),))
+    rudder: Fin = section("rudder", ordered=(("min_deg", "max_deg"),))
     stern_thruster: TunnelThruster = section("stern_thruster", default=TunnelThruster())
     bow_thruster: TunnelThruster = section("bow_thruster", default=TunnelThruster())
-    moving_mass: MovingMass = section("moving_mass")
-    buoyancy_engine: BuoyancyEngine = section("buoyancy_engine")
+    moving_mass: MovingMass = section("moving_mass", ordered=(("stroke_min_m", "stroke_max_m"),))
+    buoyancy_engine: BuoyancyEngine = section("buoyancy_engine",
+                                              ordered=(("volume_min_L", "volume_max_L"),))
     equations: Equations = section("equations", default=Equations())
     energy: Energy = section("energy", default=Energy())
     actuators: Actuators = section("actuators", default=Actuators())
