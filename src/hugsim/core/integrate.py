@@ -36,7 +36,7 @@ def _rms(v, n):
     return sqrt(acc / n)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def check_state(kind, y, guard):
     """(reason, index) of a state that the divergence guard rejects, or (WHY_NONE, -1):
     a non-finite state, a speed through the water above ``guard.max_speed``, an angular
@@ -76,7 +76,7 @@ def _dense(y_old, q, h, t_old, t, out):
         out[i] = y_old[i] + h * (q[i, 0] * p1 + q[i, 1] * p2 + q[i, 2] * p3 + q[i, 3] * p4)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sample(y, q, h, t, t_last, grid, n_out, out):
     """Write the grid samples up to ``t_last`` from the dense output of the step that
     starts at (t, y); returns the new sample count."""
@@ -86,7 +86,7 @@ def _sample(y, q, h, t, t_last, grid, n_out, out):
     return n_out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _locate_event(y, y_new, q, t, t_new, h, iz, depth_stop, surface_stop, tmp):
     """A depth/surface crossing on the step from (t, y) to (t_new, y_new): its time by
     bisection on the dense output, and its state in ``tmp``. Returns (t_stop, event),
@@ -111,7 +111,7 @@ def _locate_event(y, y_new, q, t, t_new, h, iz, depth_stop, surface_stop, tmp):
     return hi, EVENT_DEPTH if crossed else EVENT_SURFACE
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _stages(kind, prm, schedule, hold, tableau, t, t_new, y, K, ys, work, inputs):
     """One step of the tableau from (t, y) to t_new, K[0] = f(t, y): the stages into
     K[1 .. s - 1] (their states in ys[0]), y_new into ys[1], and f(t_new, y_new) into K[s].

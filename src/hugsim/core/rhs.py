@@ -213,7 +213,7 @@ def model_rhs(kind, x, inputs, prm, work, dx):
     return STATUS_OK
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # no call boundary: the schedule record costs nothing
 def scheduled_rhs(kind, t, t_hold, x, schedule, prm, work, inputs, dx):
     """Evaluate the input ``schedule`` (a :class:`~hugsim.core.records.Schedule`) at t
     (into ``inputs``), then the right-hand side."""

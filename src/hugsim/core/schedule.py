@@ -28,7 +28,7 @@ def _last_knot_at_or_before(times, lo, hi, t):
     return a
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def evaluate_schedules(t, t_hold, schedule, out):
     """Write every channel's command at time t into ``out``.
 
