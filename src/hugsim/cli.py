@@ -360,7 +360,7 @@ def _run(args) -> int:
     with result_directory(out, kind="run") as staged:
         with warnings.catch_warnings(record=True) as more:
             warnings.simplefilter("always", UnphysicalVehicleWarning)
-            result = run_scenario(scenario, vehicle=vehicle, model=args.model,
+            result = run_scenario(scenario, vehicle=vehicle, kind=args.model,
                                   duration_s=args.duration,
                                   allow_unphysical=args.allow_unphysical, signs=args.signs,
                                   backend=args.backend, actuators=args.actuators,
@@ -390,7 +390,7 @@ def _mission_command(args) -> int:
     if args.list:
         for name in mission_names():
             m = load_mission(name)
-            print(f"{name:<16} {m.model:<12} vehicle {m.vehicle:<20} {m.description}")
+            print(f"{name:<16} {m.kind:<12} vehicle {m.vehicle:<20} {m.description}")
         return EXIT_OK
     if args.mission is None:
         raise UserError("mission: give FILE_OR_NAME (a built-in mission, see hugsim mission "
@@ -422,7 +422,7 @@ def _mission_command(args) -> int:
 def _scenarios() -> int:
     for name in scenario_names():
         s = load_scenario(name)
-        print(f"{name:<16} {s.model:<12} vehicle {s.vehicle:<20} {s.description}")
+        print(f"{name:<16} {s.kind:<12} vehicle {s.vehicle:<20} {s.description}")
     return EXIT_OK
 
 
@@ -518,7 +518,7 @@ def _linearize_command(args) -> int:
                              "straight or spiral:RUDDER_DEG)")
         vehicle, kind = args.target, args.model or "longitudinal"
     else:
-        vehicle, kind = scenario.vehicle, args.model or scenario.model
+        vehicle, kind = scenario.vehicle, args.model or scenario.kind
     if args.save is not None and args.save.suffix not in (".npz", ".json", ".mat"):
         raise UserError(f"--save {args.save}: unknown matrix file type {args.save.suffix!r} "
                          "(use .npz, .json or .mat)")

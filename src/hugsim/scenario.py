@@ -79,7 +79,7 @@ class Scenario:
 
     name: str
     vehicle: str
-    model: str = "longitudinal"
+    kind: str = "longitudinal"  # the model kind, "6dof" or "longitudinal" (file key: model)
     duration_s: float = 1000.0
     description: str = ""
     actuators: bool = False
@@ -102,7 +102,7 @@ class Scenario:
     def problem(self, vehicle: Vehicle) -> Problem:
         """The scenario flown by ``vehicle``: its model, inputs, duration, initial state,
         output grid, stop events and divergence guard."""
-        model = GliderModel(vehicle, self.model, actuators=self.actuators,
+        model = GliderModel(vehicle, self.kind, actuators=self.actuators,
                             free_surface=self.free_surface, current_ms=self.current_ms)
         events = ([depth_reached(self.stop.depth_m)] if self.stop.depth_m is not None else []) \
             + ([surfaced()] if self.stop.surface else [])
@@ -194,7 +194,7 @@ def scenario_from_dict(data: dict, *, source: str = "<dict>") -> Scenario:
         except ValueError as exc:
             raise ScenarioError(f"{where}: inputs.{key}: {exc}") from None
     scenario = Scenario(
-        name=head["name"], vehicle=vehicle, model=head.get("model", "longitudinal"),
+        name=head["name"], vehicle=vehicle, kind=head.get("model", "longitudinal"),
         duration_s=head.get("duration_s", 1000.0), description=head.get("description", ""),
         actuators=head.get("actuators", False), free_surface=head.get("free_surface", False),
         current_ms=head.get("current_ms", (0.0, 0.0, 0.0)),
@@ -217,15 +217,15 @@ def check_scenario(s: Scenario) -> None:
     if not isinstance(s.name, str) or not _NAME.fullmatch(s.name):
         raise ScenarioError(f"{where}: scenario.name = {s.name!r} must be a non-empty name of "
                             "letters, digits, '.', '_' and '-' (it names the output directory)")
-    if s.model not in MODEL_KINDS:
-        raise ScenarioError(f"{where}: scenario.model = {s.model!r} is not one of "
+    if s.kind not in MODEL_KINDS:
+        raise ScenarioError(f"{where}: scenario.model = {s.kind!r} is not one of "
                             f"{', '.join(MODEL_KINDS)}")
     for key in ("actuators", "free_surface"):
         if not isinstance(getattr(s, key), bool):
             raise ScenarioError(f"{where}: scenario.{key} = {getattr(s, key)!r} must be true "
                                 "or false")
     try:
-        check_current(s.current_ms, s.model)
+        check_current(s.current_ms, s.kind)
     except ValueError as exc:
         raise ScenarioError(f"{where}: scenario.{exc}") from None
     if isinstance(s.duration_s, bool) or not (isinstance(s.duration_s, (int, float))
@@ -268,7 +268,7 @@ def initial_state(scenario: Scenario, model: GliderModel):
 
 def run_scenario(scenario: Scenario | str | Path, *,
                  vehicle: str | Path | Vehicle | None = None,
-                 model: str | None = None, duration_s: float | None = None,
+                 kind: str | None = None, duration_s: float | None = None,
                  allow_unphysical: bool = False, signs: str | None = None,
                  backend: str = "auto", actuators: bool | None = None,
                  free_surface: bool | None = None, current_ms=None) -> SimResult:
@@ -281,8 +281,8 @@ def run_scenario(scenario: Scenario | str | Path, *,
     vehicle
         A preset name, a vehicle TOML file or a :class:`~hugsim.params.Vehicle` instead of
         the scenario's vehicle.
-    model
-        ``"6dof"`` or ``"longitudinal"`` instead of the scenario's model.
+    kind
+        ``"6dof"`` or ``"longitudinal"`` instead of the scenario's model kind.
     duration_s
         Run length [s] instead of the scenario's.
     allow_unphysical
@@ -306,7 +306,7 @@ def run_scenario(scenario: Scenario | str | Path, *,
         scenario = load_scenario(scenario)
     given = vehicle if isinstance(vehicle, Vehicle) else None
     name = given.name if given is not None else (None if vehicle is None else str(vehicle))
-    scenario = scenario.with_options(vehicle=name, model=model, duration_s=duration_s,
+    scenario = scenario.with_options(vehicle=name, kind=kind, duration_s=duration_s,
                                      actuators=actuators, free_surface=free_surface,
                                      current_ms=None if current_ms is None
                                      else tuple(current_ms))

@@ -111,7 +111,7 @@ def test_drift_commands_are_neutral(hug_long):
 
 
 def test_plan_on_6dof(hug_6dof):
-    mission = dataclasses.replace(load_mission("hug-survey"), model="6dof")
+    mission = dataclasses.replace(load_mission("hug-survey"), kind="6dof")
     plan = plan_mission(mission)
     assert plan.model.kind == "6dof"
     dive = plan.legs[0].dive

@@ -88,7 +88,7 @@ def test_minimal_mission_round_trips_with_defaults(tmp_path):
         legs=(GlideLeg(name="deep", yoyos=2, top_depth_m=5.0, bottom_depth_m=40.0,
                        glide_angle_deg=25.0, speed_ms=0.18),
               SurfaceLeg(duration_s=60.0)))
-    assert mission.model == "longitudinal"
+    assert mission.kind == "longitudinal"
     assert mission.sample_s == 1.0
     assert mission.max_duration_s == 86400.0
     assert mission.seafloor_depth_m is None
@@ -143,7 +143,7 @@ def test_every_field_round_trips(tmp_path):
     """
     mission = load_text(tmp_path, text)
     assert mission.name == "full" and mission.description == "all fields"
-    assert (mission.model, mission.sample_s, mission.max_duration_s,
+    assert (mission.kind, mission.sample_s, mission.max_duration_s,
             mission.seafloor_depth_m) == ("6dof", 0.5, 3600, 80.0)
     assert mission.initial == InitialConditions(depth_m=2.0, speed_ms=0.1, heading_deg=45.0)
     assert mission.legs == (

@@ -37,10 +37,10 @@ def test_builtin_names():
 def test_every_builtin_loads_and_is_within_the_limits(name, hug):
     s = load_scenario(name)
     assert s.name == name
-    assert s.model in MODEL_KINDS and s.duration_s > 0
+    assert s.kind in MODEL_KINDS and s.duration_s > 0
     assert s.source.endswith(f"{name}.toml")
     inputs = inputs_from_table(s.inputs, hug)
-    inputs.check_limits(GliderModel(hug, s.model))       # raises if not
+    inputs.check_limits(GliderModel(hug, s.kind))       # raises if not
 
 
 def test_paper_3_4_is_section_3_4():
@@ -48,7 +48,7 @@ def test_paper_3_4_is_section_3_4():
     s = load_scenario("paper-3.4")
     assert s.inputs == {"buoyancy_change_N": -1.0, "thrust": 1.0, "elevator_deg": 20.0}
     assert s.duration_s == 1000.0
-    assert s.model == "longitudinal"
+    assert s.kind == "longitudinal"
     assert s.initial_state == {}                  # from rest
     inputs = inputs_from_table(s.inputs, load_vehicle("hug-consistent"))
     u = inputs.evaluate([0.0, 999.0])
@@ -59,7 +59,7 @@ def test_paper_3_4_is_section_3_4():
 def test_paper_thruster_is_paper_3_4_with_the_elevator_at_zero():
     a, b = load_scenario("paper-3.4"), load_scenario("paper-thruster")
     assert b.inputs == {**a.inputs, "elevator_deg": 0.0}
-    assert (a.duration_s, a.model, a.vehicle) == (b.duration_s, b.model, b.vehicle)
+    assert (a.duration_s, a.kind, a.vehicle) == (b.duration_s, b.kind, b.vehicle)
 
 
 def test_paper_glide_alternates_mass_and_buoyancy():
@@ -133,7 +133,7 @@ def test_6dof_run_matches_the_longitudinal_one():
     s = load_scenario("paper-thruster")
     s = dataclasses.replace(s, output=OutputOptions(dt_s=0.5))
     lon = run_scenario(s, duration_s=300.0)
-    six = run_scenario(s, duration_s=300.0, model="6dof")
+    six = run_scenario(s, duration_s=300.0, kind="6dof")
     assert lon.model.kind == "longitudinal" and six.model.kind == "6dof"
     assert lon.status == six.status == "completed"
     np.testing.assert_array_equal(six.t, lon.t)
@@ -244,7 +244,7 @@ def test_good_file_loads(tmp_path):
     path = tmp_path / "good.toml"
     path.write_text(GOOD)
     s = load_scenario(path)
-    assert (s.name, s.vehicle, s.model, s.duration_s) == ("t", "hug-consistent",
+    assert (s.name, s.vehicle, s.kind, s.duration_s) == ("t", "hug-consistent",
                                                           "longitudinal", 10.0)
 
 
@@ -255,7 +255,7 @@ def test_lateral_initial_state_on_the_longitudinal_model(tmp_path):
     with pytest.raises(ScenarioError) as err:
         run_scenario(s)
     assert "initial_state.v_ms" in str(err.value) and "longitudinal" in str(err.value)
-    r = run_scenario(s, model="6dof", duration_s=1.0)
+    r = run_scenario(s, kind="6dof", duration_s=1.0)
     assert r.states[0, STATE_NAMES_6DOF.index("v")] == 1.0
     # a zero lateral state is harmless on the longitudinal model
     path.write_text(GOOD + "\n[initial_state]\nv_ms = 0.0\n")
@@ -278,10 +278,11 @@ def test_command_outside_the_limits(tmp_path):
     assert "elevator.min_deg/max_deg" in str(err.value) and "30 deg" in str(err.value)
 
 
-@pytest.mark.parametrize(("option", "value"), [("duration_s", -5.0), ("duration_s", 0.0),
-                                               ("model", "2d")])
-def test_bad_overrides(option, value):
-    with pytest.raises(ScenarioError, match=option.replace("_s", "")):
+@pytest.mark.parametrize(("option", "value", "named"), [
+    ("duration_s", -5.0, "duration"), ("duration_s", 0.0, "duration"),
+    ("kind", "2d", "scenario.model = '2d'")])  # the model kind's key in scenario files
+def test_bad_overrides(option, value, named):
+    with pytest.raises(ScenarioError, match=named):
         run_scenario("paper-thruster", **{option: value})
 
 

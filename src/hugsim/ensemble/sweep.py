@@ -148,7 +148,7 @@ def sweep_from_config(path: str | Path):
         vehicle = load_vehicle(_resolve_file(vehicle_name, base), allow_unphysical=allow)
     except (ValueError, FileNotFoundError) as exc:
         raise SweepConfigError(f"{where}: sweep.vehicle: {exc}") from None
-    kind = sweep.get("model", scenario.model if scenario else "longitudinal")
+    kind = sweep.get("model", scenario.kind if scenario else "longitudinal")
     if kind not in MODEL_KINDS:
         raise SweepConfigError(f"{where}: sweep.model = {kind!r} is not one of "
                                f"{', '.join(MODEL_KINDS)}")
@@ -175,7 +175,7 @@ def sweep_from_config(path: str | Path):
     base_scenario = scenario or Scenario(name="sweep", vehicle=vehicle.name, source=where)
     dt_s = output.get("dt_s", scenario.output.dt_s if scenario else 1.0)
     run = dataclasses.replace(
-        base_scenario, model=kind, duration_s=duration,
+        base_scenario, kind=kind, duration_s=duration,
         inputs=data.get("inputs", scenario.inputs if scenario else {}),
         output=dataclasses.replace(base_scenario.output, dt_s=dt_s))
     try:

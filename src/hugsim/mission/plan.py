@@ -82,9 +82,9 @@ def plan_mission(mission: Mission | str | Path, model: GliderModel | None = None
     if model is None:
         vehicle = load_vehicle(mission.vehicle, allow_unphysical=allow_unphysical)
         try:
-            model = GliderModel(vehicle, mission.model)
+            model = GliderModel(vehicle, mission.kind)
         except ValueError as exc:
-            raise MissionFileError(f"{where}: model = {mission.model!r}: {exc}") from None
+            raise MissionFileError(f"{where}: model = {mission.kind!r}: {exc}") from None
     return MissionPlan(mission, model, tuple(
         _plan_leg(model, leg, index, where) for index, leg in enumerate(mission.legs, 1)))
 

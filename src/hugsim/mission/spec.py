@@ -136,7 +136,7 @@ class Mission:
     vehicle: str
     legs: tuple[Leg, ...]
     description: str = ""
-    model: str = "longitudinal"
+    kind: str = "longitudinal"  # the model kind (file key: model)
     sample_s: float = 1.0
     max_duration_s: float = 86400.0
     seafloor_depth_m: float | None = None
@@ -233,8 +233,10 @@ def mission_from_dict(data: dict, *, source: str = "") -> Mission:
     if not legs_data:
         raise MissionFileError(f"{where}: no legs: a mission needs at least one [[legs]] table")
     legs = tuple(_leg_from_dict(table, i, where) for i, table in enumerate(legs_data, 1))
-    top = {k: data[k] for k in ("description", "model", "sample_s", "max_duration_s",
+    top = {k: data[k] for k in ("description", "sample_s", "max_duration_s",
                                 "seafloor_depth_m", "current_ms") if k in data}
+    if "model" in data:
+        top["kind"] = data["model"]
     mission = Mission(name=name, vehicle=vehicle, legs=legs,
                       initial=InitialConditions(**initial), source=source, **top)
     check_mission(mission)
@@ -325,8 +327,8 @@ def check_mission(mission: Mission) -> None:
     if not isinstance(m.vehicle, str) or not m.vehicle:
         raise MissionFileError(f"{where}: vehicle = {m.vehicle!r} must be a preset name or a "
                                "vehicle .toml path")
-    if m.model not in MODEL_KINDS:
-        raise MissionFileError(f"{where}: model = {m.model!r} is not one of "
+    if m.kind not in MODEL_KINDS:
+        raise MissionFileError(f"{where}: model = {m.kind!r} is not one of "
                                f"{', '.join(MODEL_KINDS)}")
     _number(where, "sample_s", m.sample_s, low=0, strict=True, unit=" [s]")
     _number(where, "max_duration_s", m.max_duration_s, low=0, strict=True, unit=" [s]")
@@ -336,7 +338,7 @@ def check_mission(mission: Mission) -> None:
     _number(where, "seafloor_depth_m", m.seafloor_depth_m, low=0, strict=True, optional=True,
             unit=" [m]")
     try:
-        check_current(m.current_ms, m.model)
+        check_current(m.current_ms, m.kind)
     except ValueError as exc:
         raise MissionFileError(f"{where}: {exc}") from None
     floor = m.seafloor_depth_m
@@ -346,7 +348,7 @@ def check_mission(mission: Mission) -> None:
     _number(where, "initial.depth_m", init.depth_m, low=0, below=floor, unit=" [m]")
     _number(where, "initial.speed_ms", init.speed_ms, low=0, unit=" [m/s]")
     _number(where, "initial.heading_deg", init.heading_deg, unit=" [deg]")
-    if m.model == "longitudinal" and init.heading_deg != 0:
+    if m.kind == "longitudinal" and init.heading_deg != 0:
         raise MissionFileError(f"{where}: initial.heading_deg = {init.heading_deg!r} but the "
                                "longitudinal model has no heading; use model = '6dof'")
     if not isinstance(m.legs, tuple | list) or not m.legs:
@@ -405,7 +407,7 @@ def _check_leg(m: Mission, leg, index: int, where: str) -> None:
         _number(at, "depth_m", leg.depth_m, low=0, below=floor, unit=" [m]")
         positive("speed_ms", " [m/s]", optional=False)
         _number(at, "heading_deg", leg.heading_deg, optional=True, unit=" [deg]")
-        if leg.heading_deg is not None and m.model == "longitudinal":
+        if leg.heading_deg is not None and m.kind == "longitudinal":
             raise MissionFileError(f"{at}: heading_deg = {leg.heading_deg!r} but the "
                                    "longitudinal model has no heading; use model = '6dof' "
                                    "or remove it")
