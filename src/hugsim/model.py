@@ -7,6 +7,8 @@ compiled right-hand side (:mod:`hugsim.core.rhs`).
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 from .core import layout as L
@@ -69,6 +71,22 @@ MODEL_OPTIONS = ("P_SURFACE_HEIGHT", "P_ACTUATORS", "P_ACT_LO", "P_ACT_HI", "P_A
                  "P_CURRENT_N", "P_CURRENT_E", "P_CURRENT_D")
 
 
+@cache
+def _declared_slots():
+    """(attrs, slot) of the scalar fields, (attrs, slots) of the vector fields and
+    (attrs, block, terms) of the mapping sections declared with a kernel slot."""
+    scalars, vectors = [], []
+    for f in file_fields():
+        if isinstance(f.kernel, tuple):
+            vectors.append((f.attrs, tuple(None if k is None else getattr(L, k)
+                                           for k in f.kernel)))
+        elif f.kernel is not None:
+            scalars.append((f.attrs, getattr(L, f.kernel)))
+    mappings = [(sec.attrs + (sec.mapping_attr,), getattr(L, sec.kernel), sec.terms)
+                for sec in sections() if sec.kernel is not None]
+    return tuple(scalars), tuple(vectors), tuple(mappings)
+
+
 def pack_parameters(vehicle: Vehicle) -> np.ndarray:
     """The parameter vector of the compiled core (layout in :mod:`hugsim.core.layout`).
 
@@ -77,19 +95,16 @@ def pack_parameters(vehicle: Vehicle) -> np.ndarray:
     """
     v = vehicle
     p = np.zeros(L.N_PARAMS)
-    for f in file_fields():
-        if f.kernel is None:
-            continue
-        value = value_at(v, f.attrs)
-        for slot, x in (zip(f.kernel, value, strict=True) if isinstance(f.kernel, tuple)
-                        else ((f.kernel, value),)):
+    scalars, vectors, mappings = _declared_slots()
+    for attrs, slot in scalars:
+        p[slot] = value_at(v, attrs)
+    for attrs, slots in vectors:
+        for slot, x in zip(slots, value_at(v, attrs), strict=True):
             if slot is not None:
-                p[getattr(L, slot)] = x
-    for sec in sections():
-        if sec.kernel is not None:  # a mapping section: its terms in declared order
-            terms = getattr(value_at(v, sec.attrs), sec.mapping_attr)
-            block = getattr(L, sec.kernel)
-            p[block:block + len(sec.terms)] = [terms.get(name, 0.0) for name in sec.terms]
+                p[slot] = x
+    for attrs, block, terms in mappings:  # a mapping section: its terms in declared order
+        values = value_at(v, attrs)
+        p[block:block + len(terms)] = [values.get(name, 0.0) for name in terms]
     rho, length = v.environment.water_density_kgm3, v.length_m
     p[L.P_XG0], p[L.P_CG_SHIFT_GAIN] = v.moving_mass.cg_x_affine(v.rigid_body)  # eq. 14
     p[L.P_ADDED_MASS:L.P_ADDED_MASS + 36] = v.added_mass.matrix().ravel()  # M_A, eq. 11

@@ -10,6 +10,8 @@ here read several.
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 
 from .errors import Finding
@@ -50,12 +52,17 @@ CHECKS = {
 }
 
 
+@cache
+def _checked_fields():
+    return tuple(f for f in file_fields() if f.check is not None)
+
+
 def _declared(v: Vehicle, sections=None) -> list[Finding]:
     """The checks that the vehicle's fields and sections declare (``declare.param(check=
     ...)``, ``declare.section(ordered=...)``)."""
     out = []
-    for f in file_fields():
-        if f.check is None or (sections is not None and f.section.split(".")[0] not in sections):
+    for f in _checked_fields():
+        if sections is not None and f.section.split(".")[0] not in sections:
             continue
         value = value_at(v, f.attrs)
         test, rule = CHECKS[f.check]
