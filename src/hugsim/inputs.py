@@ -95,6 +95,9 @@ class Schedule:
         return min(self.values), max(self.values)
 
 
+_ZERO = Schedule.constant(0.0)  # an input nobody commands (built once: validation costs)
+
+
 class Inputs:
     """Schedules for the model inputs by name; inputs not given are zero.
 
@@ -134,7 +137,7 @@ class Inputs:
         (:class:`hugsim.core.records.Schedule`: flat times, values, offsets, modes)."""
         times, values, offsets, modes = [], [], [0], []
         for name in INPUT_NAMES:
-            sched = self.schedules.get(name, Schedule.constant(0.0))
+            sched = self.schedules.get(name, _ZERO)
             times += sched.times_s
             values += sched.values
             offsets.append(len(times))

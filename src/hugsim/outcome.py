@@ -34,21 +34,28 @@ class StopReason(enum.Enum):
     STEP = "step"  # step size below the floating-point spacing
     RHS = "rhs"  # non-finite derivative or singular mass matrix
     SOLVER = "solver"  # a scipy solver failure
+    STEP_BUDGET = "step_budget"  # stopped: the budget of step attempts is spent
+    TIME_BUDGET = "time_budget"  # stopped: the wall-time budget is spent
+    INTERRUPTED = "interrupted"  # stopped: Ctrl-C (an ensemble's unfinished runs)
     INVALID = "invalid"  # not run: the parameter set or set-up is invalid (ensembles)
 
     @property
     def status(self) -> str:
-        """``"completed"``, ``"event"``, ``"invalid"`` or ``"diverged"``."""
+        """``"completed"``, ``"event"``, ``"stopped"`` (a budget or Ctrl-C; the result is
+        partial), ``"invalid"`` or ``"diverged"``."""
         if self is StopReason.COMPLETED:
             return "completed"
         if self in _EVENTS:
             return "event"
+        if self in _STOPPED:
+            return "stopped"
         if self is StopReason.INVALID:
             return "invalid"
         return "diverged"
 
 
 _EVENTS = (StopReason.DEPTH, StopReason.SURFACE, StopReason.EVENT, StopReason.TIME_LIMIT)
+_STOPPED = (StopReason.STEP_BUDGET, StopReason.TIME_BUDGET, StopReason.INTERRUPTED)
 REASON_CODES = tuple(r.value for r in StopReason)
 
 
@@ -128,6 +135,8 @@ class Outcome:
             text = f"stopped by event '{self.event}' at t = {self.t:.6g} s"
         elif r is StopReason.INVALID:
             text = f"invalid: {self.detail}"
+        elif r in _STOPPED:
+            text = f"stopped: {self._why()}; last valid state at t = {self.t_valid:.6g} s"
         elif self.initial:
             text = f"diverged: the initial state is invalid: {self._why()}"
         else:
@@ -153,6 +162,16 @@ class Outcome:
             return f"the step size fell below the spacing of floating-point numbers {at}"
         if r is StopReason.SOLVER:
             return f"solver failed {at}: {self.detail}"
+        if r is StopReason.STEP_BUDGET:
+            return (f"the step budget of {self.detail} step attempts ran out {at}. A run that "
+                    "needs this many steps is usually stiff: try an implicit method "
+                    "(--method Radau or BDF; hugsim.Scipy('Radau')), or raise the budget "
+                    "(max_steps)")
+        if r is StopReason.TIME_BUDGET:
+            return (f"the wall-time budget of {self.detail} s ran out {at} (a stiff problem "
+                    "is faster with --method Radau or BDF)")
+        if r is StopReason.INTERRUPTED:
+            return f"interrupted (Ctrl-C) {at}"
         return f"{self.detail} {at}"  # RHS
 
 
@@ -188,10 +207,11 @@ def guard_outcome(why: int, index: int, y, t: float, t_valid: float, state_names
     raise ValueError(f"not a guard finding: {why}")
 
 
-def kernel_outcome(o, state_names, guard, event_names) -> Outcome:
+def kernel_outcome(o, state_names, guard, event_names, solver=None) -> Outcome:
     """The :class:`Outcome` of a compiled integration's record
     (:class:`hugsim.core.records.Outcome`, or one run's row of a batch as a tuple of the
-    same fields); ``event_names`` maps "depth"/"surface" to the events' names."""
+    same fields); ``event_names`` maps "depth"/"surface" to the events' names, and
+    ``solver`` gives the budgets a halted run ran out of."""
     status, why, index, n_out = int(o.status), int(o.reason), int(o.index), int(o.n_out)
     t_final, t_event = float(o.t_final), float(o.t_event)
     if status == K.RUN_COMPLETED:
@@ -200,6 +220,12 @@ def kernel_outcome(o, state_names, guard, event_names) -> Outcome:
         what = "depth" if why == K.EVENT_DEPTH else "surface"
         reason = StopReason.DEPTH if what == "depth" else StopReason.SURFACE
         return Outcome(reason, t_event, t_event, event=event_names.get(what, what))
+    if status == K.RUN_HALTED:
+        reason, detail = {
+            K.WHY_STEP_BUDGET: (StopReason.STEP_BUDGET, f"{getattr(solver, 'max_steps', 0):,}"),
+            K.WHY_WALL_TIME: (StopReason.TIME_BUDGET, f"{getattr(solver, 'max_wall_s', 0):g}"),
+        }.get(why, (StopReason.INTERRUPTED, ""))
+        return Outcome(reason, t_final, t_final, detail=detail)
     if why == K.WHY_STEP:
         return Outcome(StopReason.STEP, t_event, t_final)
     if why == K.WHY_RHS:

@@ -97,8 +97,9 @@ class SimResult:
 
     @property
     def ok(self) -> bool:
-        """True unless the run diverged."""
-        return self.status != "diverged"
+        """True if the run completed or an event ended it: not diverged, not stopped by a
+        budget (its data are then partial), and so ``"valid"`` in the summary."""
+        return self.status in ("completed", "event")
 
     @property
     def state_names(self) -> tuple[str, ...]:

@@ -10,6 +10,8 @@ side stops with an :class:`~hugsim.outcome.Outcome` instead of a traceback.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from .core import integrate as K
@@ -38,7 +40,7 @@ def solve_scipy(problem: Problem, solver: Scipy) -> SimResult:
     model = problem.model
     fun, hold, input_history = _rhs(model, problem.inputs)
     loop = _Loop(problem, fun, hold, getattr(scipy.integrate, solver.method),
-                 dict(rtol=solver.rtol, atol=solver.atol, max_step=solver.max_step))
+                 dict(rtol=solver.rtol, atol=solver.atol, max_step=solver.max_step), solver)
     cuts = problem.cuts
     for a, b in zip(cuts[:-1], cuts[1:], strict=True):
         if not loop.run_segment(a, b):
@@ -111,9 +113,11 @@ def _rhs(model, inputs):
 class _Loop:
     """Step-by-step integration with grid sampling, events and the divergence guard."""
 
-    def __init__(self, problem: Problem, fun, hold, solver_cls, options):
+    def __init__(self, problem: Problem, fun, hold, solver_cls, options, budget: Scipy):
         self.fun, self.hold, self.grid = fun, hold, problem.grid
         self.solver_cls, self.options = solver_cls, options
+        self.budget = budget
+        self.deadline = time.monotonic() + budget.max_wall_s
         self.kind, self.names = problem.model.kernel_kind, problem.model.state_names
         self.guard = problem.guard
         self._guard = problem.guard.record()
@@ -141,6 +145,14 @@ class _Loop:
             return False
         try:
             while solver.status == "running":
+                if self.n_steps >= self.budget.max_steps:
+                    self.outcome = Outcome(StopReason.STEP_BUDGET, self.t, self.t,
+                                           detail=f"{self.budget.max_steps:,}")
+                    return False
+                if time.monotonic() > self.deadline:
+                    self.outcome = Outcome(StopReason.TIME_BUDGET, self.t, self.t,
+                                           detail=f"{self.budget.max_wall_s:g}")
+                    return False
                 msg = solver.step()
                 self.n_steps += 1
                 if solver.status == "failed":

@@ -16,11 +16,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from .core import tableaus
 from .core.records import StepControl, Tableau
 from .errors import UserError
 
 SCIPY_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
+# Step attempts per run before a run is stopped (about a minute of a 6-DOF run on the
+# development machine; a glider run of 1000 s takes about 1,200).
+DEFAULT_MAX_STEPS = 10_000_000
+# The smallest relative tolerance float64 can honour (scipy raises smaller ones to it).
+MIN_RTOL = 100 * float(np.finfo(float).eps)
 
 
 def _number(name: str, value, *, allow_inf: bool = False) -> float:
@@ -32,7 +39,33 @@ def _number(name: str, value, *, allow_inf: bool = False) -> float:
 
 
 @dataclass(frozen=True, kw_only=True)
-class _Adaptive:
+class _Budget:
+    """How much one run may take: ``max_steps`` step attempts (accepted and rejected) and
+    ``max_wall_s`` seconds of wall time. A run that reaches either stops with the
+    outcome ``step_budget`` or ``time_budget`` (not diverged, not valid) and a message
+    that says how to go on; a problem that needs millions of steps is usually stiff."""
+
+    max_steps: int = DEFAULT_MAX_STEPS
+    max_wall_s: float = math.inf
+
+    def __post_init__(self):
+        if isinstance(self.max_steps, bool) or not isinstance(self.max_steps, int) \
+                or self.max_steps < 1:
+            raise UserError(f"max_steps = {self.max_steps!r} must be a whole number >= 1")
+        object.__setattr__(self, "max_wall_s", _number("max_wall_s", self.max_wall_s,
+                                                       allow_inf=True))
+
+    def control(self, rtol: float, atol: float, max_step: float, step: float,
+                halt: np.ndarray) -> StepControl:
+        return StepControl(rtol, atol, min(max_step, 1e300), step, self.max_steps, halt)
+
+    def expected_steps(self, duration_s: float) -> float:
+        """The fewest steps the run can take (its duration over the step length)."""
+        return 0.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Adaptive(_Budget):
     """Relative and absolute tolerances and the largest step [s] of an adaptive method."""
 
     rtol: float = 1e-6
@@ -40,10 +73,17 @@ class _Adaptive:
     max_step: float = math.inf
 
     def __post_init__(self):
+        super().__post_init__()
         object.__setattr__(self, "rtol", _number("rtol", self.rtol))
+        if self.rtol < MIN_RTOL:
+            raise UserError(f"rtol = {self.rtol!r} is below what float64 arithmetic can "
+                            f"resolve: use rtol >= {MIN_RTOL:.3g}")
         object.__setattr__(self, "atol", _number("atol", self.atol))
         object.__setattr__(self, "max_step", _number("max_step", self.max_step,
                                                      allow_inf=True))
+
+    def expected_steps(self, duration_s: float) -> float:
+        return duration_s / self.max_step
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -52,10 +92,11 @@ class Dopri5(_Adaptive):
 
     method = "RK45"
 
-    def kernel(self) -> tuple[Tableau, StepControl]:
-        """The tableau and step control for the compiled driver."""
-        return tableaus.DORMAND_PRINCE_54, StepControl(self.rtol, self.atol,
-                                                       min(self.max_step, 1e300), 0.0)
+    def kernel(self, halt: np.ndarray) -> tuple[Tableau, StepControl]:
+        """The tableau and step control for the compiled driver (``halt``: the flag the
+        caller may set while it runs)."""
+        return tableaus.DORMAND_PRINCE_54, self.control(self.rtol, self.atol, self.max_step,
+                                                        0.0, halt)
 
     def options(self) -> dict:
         """What ``SimResult.solver`` records of it."""
@@ -64,7 +105,7 @@ class Dopri5(_Adaptive):
 
 
 @dataclass(frozen=True)
-class RK4:
+class RK4(_Budget):
     """Classical fourth-order Runge-Kutta, fixed step, compiled: each interval between
     restarts is divided into equal steps no longer than ``step_s`` [s]; the output grid
     is sampled from the cubic Hermite interpolant."""
@@ -74,10 +115,14 @@ class RK4:
     method = "RK4"
 
     def __post_init__(self):
+        super().__post_init__()
         object.__setattr__(self, "step_s", _number("step_s", self.step_s))
 
-    def kernel(self) -> tuple[Tableau, StepControl]:
-        return tableaus.RK4, StepControl(0.0, 0.0, self.step_s, self.step_s)
+    def kernel(self, halt: np.ndarray) -> tuple[Tableau, StepControl]:
+        return tableaus.RK4, self.control(0.0, 0.0, self.step_s, self.step_s, halt)
+
+    def expected_steps(self, duration_s: float) -> float:
+        return duration_s / self.step_s
 
     def options(self) -> dict:
         return dict(method=self.method, backend="compiled", rtol=None, atol=None,
@@ -105,4 +150,5 @@ class Scipy(_Adaptive):
 
 Solver = Dopri5 | RK4 | Scipy
 
-__all__ = ["RK4", "SCIPY_METHODS", "Dopri5", "Scipy", "Solver"]
+__all__ = ["DEFAULT_MAX_STEPS", "MIN_RTOL", "RK4", "SCIPY_METHODS", "Dopri5", "Scipy",
+           "Solver"]

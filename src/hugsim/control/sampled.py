@@ -18,6 +18,7 @@ from ..core import integrate as K
 from ..core.layout import N_INPUTS
 from ..core.records import Schedule, Span, Stops
 from ..errors import UserError
+from ..halting import new_halt_flag
 from ..inputs import Inputs
 from ..outcome import Outcome, kernel_outcome
 from ..problem import DivergenceGuard, Problem
@@ -43,8 +44,9 @@ class HoldStepper:
         self._lo = np.array([limits[k][0] for k in model.input_names]) - 1e-12
         self._hi = np.array([limits[k][1] for k in model.input_names]) + 1e-12
         # the kernel records that do not change from one hold to the next
-        self._tableau, self._control = self.solver.kernel() if backend == "compiled" else (
-            None, None)
+        # a hold is short: Ctrl-C reaches the Python loop between holds, so no halt thread
+        self._tableau, self._control = (self.solver.kernel(new_halt_flag())
+                                        if backend == "compiled" else (None, None))
         self._guard = self.guard.record()
         self._stops = Stops(math.nan, False)
         # one knot per input channel: the held command
@@ -80,7 +82,8 @@ class HoldStepper:
                         Schedule(self._times, u, self._offsets, self._modes), self._tableau,
                         self._control, self._guard, self._stops, self._out)
         if o.status != K.RUN_COMPLETED:
-            return None, kernel_outcome(o, self.model.state_names, self.guard, {}).shifted(t)
+            return None, kernel_outcome(o, self.model.state_names, self.guard, {},
+                                        self.solver).shifted(t)
         return np.array(o.y_final, dtype=float), None
 
 

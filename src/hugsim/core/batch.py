@@ -88,7 +88,7 @@ def trajectory_metrics(kind, grid, out, n_out, m):
     m[M_DX] = out[n_out - 1, ix] - out[0, ix]
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, nogil=True)
 def integrate_many(kind, params, y0, active, span, schedule, tableau, control, guard, stops,
                    trajectories, results):
     """Integrate R runs in parallel, one parameter vector and initial state per run.

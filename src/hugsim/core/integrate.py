@@ -21,9 +21,13 @@ from .rhs import KIND_6DOF, STATUS_OK, scheduled_rhs, surfacing_depth
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
 # run status codes
-RUN_COMPLETED, RUN_EVENT, RUN_DIVERGED, RUN_FAILED = 0, 1, 2, 3
-# divergence reasons
+RUN_COMPLETED, RUN_EVENT, RUN_DIVERGED, RUN_HALTED = 0, 1, 2, 3
+# divergence reasons, then why a run was halted
 WHY_NONE, WHY_RHS, WHY_NONFINITE, WHY_SPEED, WHY_RATE, WHY_EULER, WHY_STEP = 0, 1, 2, 3, 4, 5, 6
+WHY_INTERRUPT, WHY_WALL_TIME, WHY_STEP_BUDGET = 7, 8, 9
+# values of StepControl.halt[0] that the caller sets: interrupted (Ctrl-C), out of wall time
+HALT_INTERRUPT, HALT_WALL_TIME = 1, 2
+HALT_CHECK_EVERY = 64  # step attempts between two reads of the halt flag
 # events
 EVENT_DEPTH, EVENT_SURFACE = 1, 2
 
@@ -139,7 +143,18 @@ def _stages(kind, prm, schedule, hold, tableau, t, t_new, y, K, ys, work, inputs
     return scheduled_rhs(kind, t_new, hold, y_new, schedule, prm, work, inputs, K[s]), s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _halted(control, attempts):
+    """WHY_INTERRUPT / WHY_WALL_TIME if the caller set the halt flag, WHY_STEP_BUDGET if
+    the budget of step attempts is spent, else WHY_NONE."""
+    if attempts % HALT_CHECK_EVERY == 0 and control.halt[0] != 0:
+        return WHY_INTERRUPT if control.halt[0] == HALT_INTERRUPT else WHY_WALL_TIME
+    if control.max_steps > 0 and attempts >= control.max_steps:
+        return WHY_STEP_BUDGET
+    return WHY_NONE
+
+
+@njit(cache=True, nogil=True)
 def integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out):
     """Integrate from span.cuts[0] to span.cuts[-1], restarting at each cut (a schedule
     breakpoint), with the explicit Runge-Kutta method ``tableau``.
@@ -170,6 +185,10 @@ def integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out
     Returns
     -------
     Outcome
+
+    Runs without the GIL, so that a caller can wait in another thread and set
+    ``control.halt`` (Ctrl-C, a wall-time budget); the kernel stops with RUN_HALTED
+    within HALT_CHECK_EVERY step attempts.
     """
     cuts, grid = span.cuts, span.grid
     adaptive = tableau.error_order > 0
@@ -244,6 +263,9 @@ def integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out
                 h_abs = min(max(h_abs, min_step), control.max_step)
             rejected = False
             while True:
+                halt = _halted(control, nsteps + nrej)
+                if halt != WHY_NONE:
+                    return Outcome(RUN_HALTED, halt, -1, n_out, t, t, nfev, nsteps, nrej, y, y)
                 if adaptive:
                     if h_abs < min_step:
                         return Outcome(RUN_DIVERGED, WHY_STEP, -1, n_out, t, t, nfev, nsteps,

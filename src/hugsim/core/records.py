@@ -64,12 +64,16 @@ class Tableau(NamedTuple):
 class StepControl(NamedTuple):
     """Step-size control: tolerances and the largest step [s] of an adaptive method, or the
     step [s] of a fixed-step one (each restart interval is divided into equal steps no
-    longer than ``step``)."""
+    longer than ``step``); the budget of step attempts (0: none); and the halt flag, an
+    (1,) int64 array the caller may set while the kernel runs (HALT_* of
+    :mod:`hugsim.core.integrate`), which the kernel reads every few steps."""
 
     rtol: float
     atol: float
     max_step: float
     step: float
+    max_steps: int
+    halt: np.ndarray
 
 
 class Guard(NamedTuple):
@@ -92,8 +96,9 @@ class Stops(NamedTuple):
 class Outcome(NamedTuple):
     """How one integration ended (codes of :mod:`hugsim.core.integrate`).
 
-    ``status``: RUN_COMPLETED, RUN_EVENT or RUN_DIVERGED. ``reason``: the event
-    (EVENT_DEPTH, EVENT_SURFACE) or the divergence reason (WHY_*). ``index``: the state
+    ``status``: RUN_COMPLETED, RUN_EVENT, RUN_DIVERGED or RUN_HALTED. ``reason``: the
+    event (EVENT_DEPTH, EVENT_SURFACE), the divergence reason or why the run was halted
+    (WHY_*). ``index``: the state
     that tripped the guard, or for WHY_RHS the right-hand side's status code; -1 if none.
     ``n_out``: output samples written. ``t_final``, ``y_final``: the last valid state (the
     event state after an event). ``t_event``: the event time, or for a divergence the end
