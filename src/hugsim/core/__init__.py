@@ -1,5 +1,5 @@
 """Compiled physics kernels on plain float64 arrays and named records (numba ``njit``,
-``cache=True``).
+cached, with IEEE arithmetic: :mod:`hugsim.core.jit`).
 
 Nothing here knows about dataclasses, files, units or plotting, and nothing here imports
 the rest of hugsim; the slot layout of every array is in :mod:`hugsim.core.layout`, the
@@ -45,6 +45,7 @@ try:
         damping,
         hydrostatics,
         integrate,
+        jit,
         kinematics,
         layout,
         lift_drag,

@@ -20,12 +20,12 @@ rate of pumping out (more buoyant) is also power-limited, so it slows with depth
 (hydraulic power eta P against the absolute ambient pressure).
 """
 
-from numba import njit
 
 from . import layout as L
+from .jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def actuator_positions(x, n_body, commands, prm, out):
     """The inputs the body feels: the actuator states clipped to their travel, and the
     tunnel-thruster commands clipped to their maximum force."""
@@ -38,14 +38,14 @@ def actuator_positions(x, n_body, commands, prm, out):
         out[L.ACTUATED_INPUTS[k]] = min(max(a, prm[L.P_ACT_LO + k]), prm[L.P_ACT_HI + k])
 
 
-@njit(cache=True)
+@kernel
 def pump_power_rate_limit(depth, prm):
     """d(Delta_B)/dt [N/s] that the pump's power allows at ``depth`` [m] (>= 0; a scalar or
     an array): rho g eta P / (rho g depth + p_atm)."""
     return prm[L.P_PUMP_POWER_RATE] / (prm[L.P_RHO] * prm[L.P_G] * depth + prm[L.P_P_ATM])
 
 
-@njit(cache=True)
+@kernel
 def actuator_rates(x, n_body, depth, commands, prm, dx):
     """dx[n_body + k] = the rate of actuator k (see the module docstring)."""
     for k in range(L.N_ACTUATORS):

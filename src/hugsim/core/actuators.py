@@ -6,13 +6,13 @@ docs/model.md).
 """
 
 import numpy as np
-from numba import njit
 
 from . import layout as L
+from .jit import kernel
 from .records import Wrench
 
 
-@njit(cache=True)
+@kernel
 def control_forces(u, v, w, inputs, prm):
     """Forces and moments [X, Y, Z, K, M, N] of thruster, fins and tunnel thrusters (eq. 12).
 
@@ -36,19 +36,19 @@ def control_forces(u, v, w, inputs, prm):
     return Wrench(x, y, z, k, m, n)
 
 
-@njit(cache=True)
+@kernel
 def moving_mass_cg_x(shift, prm):
     """x_G for a moving-mass shift Delta_l_mx (eq. 14, linear in the shift)."""
     return prm[L.P_XG0] + prm[L.P_CG_SHIFT_GAIN] * shift
 
 
-@njit(cache=True)
+@kernel
 def archimedes_buoyancy_change(delta_volume, rho, g):
     """Delta_B = rho g Delta_V [N] for a bladder volume change Delta_V [m^3]."""
     return rho * g * delta_volume
 
 
-@njit(cache=True)
+@kernel
 def latifah_eq15_buoyancy_change(delta_volume, g, drag_coefficient, area):
     """Delta_B = sqrt(Delta_V g) / (c_D A), the paper's eq. 15, sign-extended.
 

@@ -29,10 +29,11 @@ that was not integrated (``active[r] == 0``).
 from math import hypot, nan, sqrt
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from . import layout as L
 from .integrate import integrate
+from .jit import kernel
 from .rhs import KIND_6DOF
 
 # metric slots of the (R, N_METRICS) output array
@@ -43,7 +44,7 @@ N_METRICS = 9
 RUN_SKIPPED = -1
 
 
-@njit(cache=True)
+@kernel
 def trajectory_metrics(kind, grid, out, n_out, m):
     """Write the metrics of the first ``n_out`` rows of ``out`` (states on ``grid``) into m."""
     for k in range(m.shape[0]):
@@ -88,7 +89,7 @@ def trajectory_metrics(kind, grid, out, n_out, m):
     m[M_DX] = out[n_out - 1, ix] - out[0, ix]
 
 
-@njit(parallel=True, cache=True, nogil=True)
+@kernel(parallel=True, nogil=True)
 def integrate_many(kind, params, y0, active, span, schedule, tableau, control, guard, stops,
                    trajectories, results):
     """Integrate R runs in parallel, one parameter vector and initial state per run.

@@ -13,13 +13,13 @@ coefficient times its term (so dissipative coefficients are negative):
               (eq. 13 multiplies its "Z_q|q|", "M_q|q|", "K_p|p|" ... by |u| times the rate)
 """
 
-from numba import njit
 
 from . import layout as L
+from .jit import kernel
 from .records import Wrench
 
 
-@njit(cache=True)
+@kernel
 def damping_forces(u, v, w, p, q, r, prm):
     """Damping and lift forces and moments [X, Y, Z, K, M, N] on the vehicle."""
     au, av, aw = abs(u), abs(v), abs(w)

@@ -4,12 +4,12 @@ g(eta) is the left-hand-side vector: the force on the vehicle is -g(eta) (paper 
 """
 
 import numpy as np
-from numba import njit
 
+from .jit import kernel
 from .records import Wrench
 
 
-@njit(cache=True)
+@kernel
 def restoring_vector(phi, theta, weight, buoyancy, xg, yg, zg, xb, yb, zb):
     """g(eta) of eq. 9 for weight W at r_g and buoyancy B at r_b (body frame, NED z down)."""
     cphi, sphi = np.cos(phi), np.sin(phi)

@@ -12,9 +12,9 @@ with the Dormand-Prince tableau the two paths take the same steps.
 from math import cos, inf, isfinite, nan, sqrt
 
 import numpy as np
-from numba import njit
 
 from . import layout as L
+from .jit import kernel
 from .records import Outcome
 from .rhs import KIND_6DOF, STATUS_OK, scheduled_rhs, surfacing_depth
 
@@ -32,7 +32,7 @@ HALT_CHECK_EVERY = 64  # step attempts between two reads of the halt flag
 EVENT_DEPTH, EVENT_SURFACE = 1, 2
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _rms(v, n):
     acc = 0.0
     for i in range(n):
@@ -40,7 +40,7 @@ def _rms(v, n):
     return sqrt(acc / n)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def check_state(kind, y, guard):
     """(reason, index) of a state that the divergence guard rejects, or (WHY_NONE, -1):
     a non-finite state, a speed through the water above ``guard.max_speed``, an angular
@@ -68,7 +68,7 @@ def check_state(kind, y, guard):
     return WHY_NONE, -1
 
 
-@njit(cache=True)
+@kernel
 def _dense(y_old, q, h, t_old, t, out):
     """scipy's RkDenseOutput: y = y_old + h Q [x, x^2, x^3, x^4], x = (t - t_old) / h."""
     x = (t - t_old) / h
@@ -80,7 +80,7 @@ def _dense(y_old, q, h, t_old, t, out):
         out[i] = y_old[i] + h * (q[i, 0] * p1 + q[i, 1] * p2 + q[i, 2] * p3 + q[i, 3] * p4)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _sample(y, q, h, t, t_last, grid, n_out, out):
     """Write the grid samples up to ``t_last`` from the dense output of the step that
     starts at (t, y); returns the new sample count."""
@@ -90,7 +90,7 @@ def _sample(y, q, h, t, t_last, grid, n_out, out):
     return n_out
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _locate_event(y, y_new, q, t, t_new, h, iz, depth_stop, surface_stop, tmp):
     """A depth/surface crossing on the step from (t, y) to (t_new, y_new): its time by
     bisection on the dense output, and its state in ``tmp``. Returns (t_stop, event),
@@ -115,7 +115,7 @@ def _locate_event(y, y_new, q, t, t_new, h, iz, depth_stop, surface_stop, tmp):
     return hi, EVENT_DEPTH if crossed else EVENT_SURFACE
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _stages(kind, prm, schedule, hold, tableau, t, t_new, y, K, ys, work, inputs):
     """One step of the tableau from (t, y) to t_new, K[0] = f(t, y): the stages into
     K[1 .. s - 1] (their states in ys[0]), y_new into ys[1], and f(t_new, y_new) into K[s].
@@ -143,7 +143,7 @@ def _stages(kind, prm, schedule, hold, tableau, t, t_new, y, K, ys, work, inputs
     return scheduled_rhs(kind, t_new, hold, y_new, schedule, prm, work, inputs, K[s]), s
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _halted(control, attempts):
     """WHY_INTERRUPT / WHY_WALL_TIME if the caller set the halt flag, WHY_STEP_BUDGET if
     the budget of step attempts is spent, else WHY_NONE."""
@@ -154,7 +154,7 @@ def _halted(control, attempts):
     return WHY_NONE
 
 
-@njit(cache=True, nogil=True)
+@kernel(nogil=True)
 def integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out):
     """Integrate from span.cuts[0] to span.cuts[-1], restarting at each cut (a schedule
     breakpoint), with the explicit Runge-Kutta method ``tableau``.

@@ -6,12 +6,12 @@ transform, here ``euler_rate_matrix`` (paper note 17).
 """
 
 import numpy as np
-from numba import njit
 
 from . import layout as L
+from .jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def rotation_matrix(phi, theta, psi):
     """J1(eta_2) of eq. 2: body-fixed linear velocity to NED position rates."""
     cphi, sphi = np.cos(phi), np.sin(phi)
@@ -30,7 +30,7 @@ def rotation_matrix(phi, theta, psi):
     return out
 
 
-@njit(cache=True)
+@kernel
 def euler_rate_matrix(phi, theta):
     """J2(eta_2) of eq. 4: body angular velocity [p, q, r] to Euler-angle rates.
 
@@ -51,7 +51,7 @@ def euler_rate_matrix(phi, theta):
     return out
 
 
-@njit(cache=True)
+@kernel
 def position_rates(phi, theta, psi, u, v, w):
     """[x_dot, y_dot, z_dot] = J1(eta_2) [u, v, w] (eq. 2), without building the matrix."""
     cphi, sphi = np.cos(phi), np.sin(phi)
@@ -63,7 +63,7 @@ def position_rates(phi, theta, psi, u, v, w):
     return xd, yd, zd
 
 
-@njit(cache=True)
+@kernel
 def attitude_rates(phi, theta, p, q, r):
     """[phi_dot, theta_dot, psi_dot] = J2(eta_2) [p, q, r] (eq. 4), without the matrix."""
     cphi, sphi = np.cos(phi), np.sin(phi)
@@ -75,7 +75,7 @@ def attitude_rates(phi, theta, p, q, r):
     return phid, thetad, psid
 
 
-@njit(cache=True)
+@kernel
 def ned_velocities(states):
     """NED velocities [x_dot, y_dot, z_dot] for each row of a (n, 12) 6-DOF state array."""
     n = states.shape[0]

@@ -15,13 +15,12 @@ X = -D cos alpha + L sin alpha, Z = -D sin alpha - L cos alpha.
 
 from math import asin, atan2, cos, sin, sqrt
 
-from numba import njit
-
 from . import layout as L
+from .jit import kernel
 from .records import Wrench
 
 
-@njit(cache=True)
+@kernel
 def lift_drag_forces(u, v, w, prm):
     """[X, Y, Z, K, M, N] of the angle-of-attack model (zero at rest)."""
     v2 = u * u + v * v + w * w

@@ -1,9 +1,9 @@
 """Small dense inverses into preallocated buffers (Gauss-Jordan, partial pivoting)."""
 
-from numba import njit
+from .jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def invert_into(a, a0, n, out, o0, scratch, s0):
     """Write the inverse of the n x n row-major block a[a0:] into out[o0:], by Gauss-Jordan
     elimination with partial pivoting on an n x 2n scratch block. ``a`` is left intact.

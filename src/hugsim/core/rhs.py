@@ -32,13 +32,12 @@ That restriction is exact when the vertical plane is invariant (y_G = y_B = 0, I
 
 from math import isfinite
 
-from numba import njit
-
 from . import layout as L
 from .actuator_dynamics import actuator_positions, actuator_rates
 from .actuators import control_forces, moving_mass_cg_x
 from .damping import damping_forces
 from .hydrostatics import restoring_vector
+from .jit import kernel
 from .kinematics import attitude_rates, position_rates
 from .lift_drag import lift_drag_forces
 from .linalg import invert_into
@@ -47,13 +46,13 @@ from .rigid_body import coriolis_forces, fill_mass_matrix
 from .schedule import evaluate_schedules
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _cached(work, ok, key, shift):
     """Whether a cache slot holds what was built for this moving-mass shift."""
     return work[ok] == 1.0 and work[key] == shift
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def submerged_fraction(z, prm):
     """Fraction of the displaced volume under water at depth z (1 without a free surface)."""
     h = prm[L.P_SURFACE_HEIGHT]
@@ -62,7 +61,7 @@ def submerged_fraction(z, prm):
     return min(max(0.5 + z / h, 0.0), 1.0)
 
 
-@njit(cache=True)
+@kernel
 def surfacing_depth(prm):
     """Depth z of the centre at which the vehicle reaches the surface: the hull's top
     breaking it (h/2, where submerged_fraction starts to fall) with a free surface of
@@ -70,7 +69,7 @@ def surfacing_depth(prm):
     return 0.5 * max(prm[L.P_SURFACE_HEIGHT], 0.0)
 
 
-@njit(cache=True)
+@kernel
 def hydrodynamic_forces(u, v, w, p, q, r, prm):
     """Damping and lift (eq. 10), plus the angle-of-attack model when the vehicle has it."""
     d0, d1, d2, d3, d4, d5 = damping_forces(u, v, w, p, q, r, prm)
@@ -80,7 +79,7 @@ def hydrodynamic_forces(u, v, w, p, q, r, prm):
     return Wrench(d0, d1, d2, d3, d4, d5)
 
 
-@njit(cache=True)
+@kernel
 def generalized_forces(x, inputs, prm, work):
     """Assemble M (work[WORK_MASS:]) and the total force tau (work[WORK_TAU:]) at state x."""
     u, v, w = x[L.X_U], x[L.X_V], x[L.X_W]
@@ -116,7 +115,7 @@ def generalized_forces(x, inputs, prm, work):
     work[tau + 5] = -sc * c5 + d5 - sg * g5 + t5
 
 
-@njit(cache=True)
+@kernel
 def rhs_6dof(x, inputs, prm, work, dx):
     """dx = f(x, inputs) for the 12-state 6-DOF model. Returns False if M is singular."""
     generalized_forces(x, inputs, prm, work)
@@ -141,7 +140,7 @@ def rhs_6dof(x, inputs, prm, work, dx):
     return True
 
 
-@njit(cache=True)
+@kernel
 def rhs_longitudinal(x, inputs, prm, work, dx):
     """dx = f(x, inputs) for the longitudinal state (x, z, theta, u, w, q).
 
@@ -182,7 +181,7 @@ STATUS_SINGULAR = 1
 STATUS_NONFINITE = 2
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _body_rhs(kind, x, inputs, prm, work, dx):
     # the body kernels read and write only the first 12 (6) slots of x and dx
     if kind == KIND_6DOF:
@@ -190,7 +189,7 @@ def _body_rhs(kind, x, inputs, prm, work, dx):
     return rhs_longitudinal(x, inputs, prm, work, dx)
 
 
-@njit(cache=True)
+@kernel
 def model_rhs(kind, x, inputs, prm, work, dx):
     """The model's right-hand side with a status: STATUS_OK, _SINGULAR or _NONFINITE.
 
@@ -213,7 +212,7 @@ def model_rhs(kind, x, inputs, prm, work, dx):
     return STATUS_OK
 
 
-@njit(cache=True, inline="always")  # no call boundary: the schedule record costs nothing
+@kernel(inline="always")  # no call boundary: the schedule record costs nothing
 def scheduled_rhs(kind, t, t_hold, x, schedule, prm, work, inputs, dx):
     """Evaluate the input ``schedule`` (a :class:`~hugsim.core.records.Schedule`) at t
     (into ``inputs``), then the right-hand side."""

@@ -4,12 +4,12 @@ Fossen (2011) eq. 3.44 for M_RB about the body origin CO with the CG at r_g and 
 inertia tensor I_o about CO (products with Fossen's sign, I_xy = int x y dm).
 """
 
-from numba import njit
 
+from .jit import kernel
 from .records import Wrench
 
 
-@njit(cache=True)
+@kernel
 def fill_mass_matrix(m, xg, yg, zg, ixx, iyy, izz, ixy, ixz, iyz, added_mass, out):
     """Write M = M_RB + M_A (6x6, row-major) into ``out``.
 
@@ -45,7 +45,7 @@ def fill_mass_matrix(m, xg, yg, zg, ixx, iyy, izz, ixy, ixz, iyz, added_mass, ou
     out[35] += izz
 
 
-@njit(cache=True)
+@kernel
 def coriolis_forces(mass, u, v, w, p, q, r):
     """C(nu) nu for a symmetric mass matrix, in Kirchhoff's form.
 
@@ -70,7 +70,7 @@ def coriolis_forces(mass, u, v, w, p, q, r):
     return Wrench(cx, cy, cz, ck, cm, cn)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _row_dot(mass, i, u, v, w, p, q, r):
     k = 6 * i
     return (mass[k] * u + mass[k + 1] * v + mass[k + 2] * w

@@ -7,13 +7,13 @@ All channels are packed into the flat arrays of a
 knots). Before the first knot and after the last, the end value holds.
 """
 
-from numba import njit
+from .jit import kernel
 
 MODE_PREVIOUS = 0
 MODE_LINEAR = 1
 
 
-@njit(cache=True)
+@kernel
 def _last_knot_at_or_before(times, lo, hi, t):
     """Largest k in [lo, hi) with times[k] <= t (lo if t is before every knot)."""
     if t < times[lo]:
@@ -28,7 +28,7 @@ def _last_knot_at_or_before(times, lo, hi, t):
     return a
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def evaluate_schedules(t, t_hold, schedule, out):
     """Write every channel's command at time t into ``out``.
 
