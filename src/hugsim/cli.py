@@ -30,8 +30,6 @@ import traceback
 import warnings
 from pathlib import Path
 
-import numpy as np
-
 from ._version import __version__
 from .errors import UserError
 from .model import MODEL_KINDS
@@ -43,6 +41,7 @@ from .params import (
     preset_names,
     validate_vehicle,
 )
+from .params.describe import describe_vehicle
 from .params.vehicle import CORIOLIS_CHOICES
 from .scenario import load_scenario, run_scenario, scenario_names
 from .simulate import METHODS
@@ -443,35 +442,8 @@ def _vehicle(args) -> int:
         for f in findings:
             print(f"  - {f}")
         return EXIT_DIVERGED
-    _show(vehicle, findings)
+    print(describe_vehicle(vehicle, findings))
     return EXIT_OK
-
-
-def _show(vehicle, findings) -> None:
-    print(f"{vehicle.name}: {vehicle.description}")
-    print(f"  source: {vehicle.source}")
-    for section, value in vehicle.to_dict().items():
-        if isinstance(value, dict):
-            print(f"  [{section}]")
-            for k, v in value.items():
-                print(f"    {k} = {v}")
-        elif section not in ("name", "description", "source"):
-            print(f"  {section} = {value}")
-    w, b = vehicle.weight_N, vehicle.buoyancy_N
-    lam = np.linalg.eigvalsh(0.5 * (vehicle.mass_matrix() + vehicle.mass_matrix().T))
-    lo, hi = vehicle.buoyancy_change_limits_N()
-    print("  derived:")
-    print(f"    weight W = {w:.4f} N, buoyancy B = {b:.4f} N at the neutral setting")
-    print(f"    buoyancy change range {lo:.4g} .. {hi:.4g} N")
-    print(f"    x_G range {vehicle.cg_m(vehicle.moving_mass.stroke_min_m)[0]:.5f} .. "
-          f"{vehicle.cg_m(vehicle.moving_mass.stroke_max_m)[0]:.5f} m over the stroke")
-    print(f"    eigenvalues of M_RB + M_A: {np.array2string(lam, precision=4)}")
-    if findings:
-        print(f"  findings ({len(findings)}):")
-        for f in findings:
-            print(f"    - {f}")
-    else:
-        print("  findings: none (physically consistent)")
 
 
 def _load_model(vehicle, kind, allow_unphysical, actuators=False):

@@ -9,6 +9,7 @@ import tomllib
 from importlib import resources
 from pathlib import Path
 
+from .checks import shown, too_long_name
 from .errors import MissingFileError
 
 
@@ -30,13 +31,22 @@ def resolve_builtin(name_or_path: str | Path, folder: str, what: str, error: typ
     not exist raises FileNotFoundError ("{what} file not found").
     """
     path = Path(name_or_path)
-    if path.suffix != ".toml" and not path.exists():
+    long = too_long_name(path)
+    if long is not None:
+        raise error(f"{what} {shown(str(name_or_path))}: the name {shown(long, 30)} is "
+                    f"{len(long.encode())} bytes long; file names are at most 255 bytes")
+    try:
+        exists, is_file = path.exists(), path.is_file()
+    except OSError as exc:
+        raise error(f"{what} {shown(str(name_or_path))}: cannot be looked up: "
+                    f"{exc.strerror or exc}") from None
+    if path.suffix != ".toml" and not exists:
         names = builtin_names(folder)
         if str(name_or_path) not in names:
             raise error(f"unknown {what} {str(name_or_path)!r}: not a file, and not a "
                         f"{builtin_word} ({builtin_word}s: {', '.join(names)})")
         return builtin_dir(folder) / f"{name_or_path}.toml"
-    if not path.is_file():
+    if not is_file:
         raise MissingFileError(f"{what} file not found: {path}")
     return path
 
@@ -54,7 +64,7 @@ def read_toml(path: Path, error: type[Exception], label: str | None = None) -> d
         raise error(f"{where}: cannot be read: {exc.strerror or exc}") from None
     try:
         return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
+    except ValueError as exc:  # TOMLDecodeError, and integers beyond 4300 digits
         raise error(f"{where}: not valid TOML: {exc}") from None
     except RecursionError:
         raise error(f"{where}: not valid TOML: nested too deeply") from None

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import finite_float, shown
 from .core.records import Schedule as CoreSchedule
 from .core.schedule import MODE_LINEAR, MODE_PREVIOUS
 from .errors import UserError
@@ -34,6 +35,21 @@ class InputLimitError(UserError):
     """A command outside the vehicle's actuator limits."""
 
 
+def _numbers(name: str, seq) -> tuple[float, ...]:
+    """A schedule's knots: a number or a flat list of finite numbers, as floats."""
+    if isinstance(seq, np.ndarray):
+        seq = seq.tolist()
+    items = seq if isinstance(seq, (list, tuple)) else [seq]
+    out = []
+    for k, item in enumerate(items):
+        value = finite_float(item)
+        if value is None:
+            raise UserError(f"{name}[{k}] = {shown(item)} must be a finite number (a "
+                            f"schedule's {name} is a flat list of numbers)")
+        out.append(value)
+    return tuple(out)
+
+
 @dataclass(frozen=True)
 class Schedule:
     """One input's command: knots ``times_s`` with ``values`` and an interpolation.
@@ -48,11 +64,11 @@ class Schedule:
     interpolation: str = "previous"
 
     def __post_init__(self):
-        times = tuple(float(t) for t in np.atleast_1d(self.times_s))
-        values = tuple(float(v) for v in np.atleast_1d(self.values))
+        times = _numbers("times_s", self.times_s)
+        values = _numbers("values", self.values)
         object.__setattr__(self, "times_s", times)
         object.__setattr__(self, "values", values)
-        if self.interpolation not in INTERPOLATIONS:
+        if not isinstance(self.interpolation, str) or self.interpolation not in INTERPOLATIONS:
             raise UserError(f"interpolation = {self.interpolation!r} is not one of "
                              f"{', '.join(INTERPOLATIONS)}")
         if len(times) == 0 or len(times) != len(values):
@@ -198,7 +214,10 @@ def schedule_from_spec(spec) -> Schedule:
     if isinstance(spec, bool):
         raise UserError(f"{spec!r} is not a number or a schedule table")
     if isinstance(spec, (int, float)):
-        return Schedule.constant(float(spec))
+        value = finite_float(spec)
+        if value is None:
+            raise UserError(f"{shown(spec)} is not a finite number")
+        return Schedule.constant(value)
     if not isinstance(spec, Mapping):
         raise UserError(f"{spec!r} is not a number or a schedule table")
     unknown = set(spec) - {"times_s", "values", "interpolation"}
@@ -207,5 +226,7 @@ def schedule_from_spec(spec) -> Schedule:
                          "interpolation)")
     if "times_s" not in spec or "values" not in spec:
         raise UserError("a schedule table needs times_s and values")
-    return Schedule(tuple(spec["times_s"]), tuple(spec["values"]),
-                    spec.get("interpolation", "previous"))
+    for key in ("times_s", "values"):
+        if not isinstance(spec[key], list):
+            raise UserError(f"{key} = {shown(spec[key])} must be a list of numbers")
+    return Schedule(spec["times_s"], spec["values"], spec.get("interpolation", "previous"))

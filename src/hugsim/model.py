@@ -11,6 +11,7 @@ from functools import cache
 
 import numpy as np
 
+from .checks import finite_float, shown
 from .core import layout as L
 from .core.actuator_dynamics import pump_power_rate_limit
 from .core.rhs import KIND_6DOF, KIND_LONGITUDINAL, STATUS_SINGULAR, model_rhs, surfacing_depth
@@ -45,15 +46,26 @@ ACTUATOR_STATE_UNITS = tuple(INPUT_UNITS[i] for i in L.ACTUATED_INPUTS)
 _SIGN = {"fossen": 1.0, "eq13-printed": -1.0}
 
 
+# The strongest ocean currents (the Gulf Stream, tidal races) run at about 2.5-5 m/s.
+MAX_CURRENT_MS = 10.0
+
+
 def check_current(current_ms, kind: str) -> tuple[float, float, float]:
-    """A current (north, east, down) [m/s] as three floats, or a ValueError naming it."""
+    """A current (north, east, down) [m/s] as three floats, or a UserError naming it."""
+    if isinstance(current_ms, str):
+        current_ms = current_ms.split(",")
     try:
-        values = tuple(float(c) for c in current_ms if not isinstance(c, bool))
+        values = tuple(finite_float(float(c) if isinstance(c, str) else c)
+                       for c in current_ms)
     except (TypeError, ValueError):
         values = ()
-    if len(values) != 3 or not all(np.isfinite(values)):
-        raise UserError(f"current_ms = {current_ms!r}: must be three finite numbers "
-                         "(north, east, down) in m/s")
+    if len(values) != 3 or None in values:
+        raise UserError(f"current_ms = {shown(current_ms)}: must be three finite numbers "
+                        "(north, east, down) in m/s")
+    if max(abs(c) for c in values) > MAX_CURRENT_MS:
+        raise UserError(f"current_ms = {list(values)}: a component of {max(map(abs, values)):g} "
+                        f"m/s is beyond any ocean current (at most {MAX_CURRENT_MS:g} m/s); "
+                        "is it in m/s?")
     if kind == "longitudinal" and values[1] != 0.0:
         raise UserError(f"current_ms = {current_ms!r}: the longitudinal model moves in the "
                          "north-down plane and takes no east component (use model = '6dof')")

@@ -38,7 +38,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from ._version import __version__
-from .errors import OutputPathError
+from .errors import OutputPathError, UserError
 
 MARKER = ".hugsim-result"
 NAME_MAX = 255  # bytes in one path component (Linux, macOS, Windows)
@@ -162,6 +162,15 @@ def _make_parent(out: Path) -> list[Path]:
     return list(reversed(missing))
 
 
+def _beside(path: Path, out: Path) -> bool:
+    """``path`` is the output, its staging location or within them."""
+    try:
+        path.resolve().relative_to(out.parent.resolve())
+    except (ValueError, OSError):
+        return False
+    return True
+
+
 def _remove_empty(folders: list[Path]) -> None:
     for folder in sorted(folders, key=lambda p: len(p.parts), reverse=True):
         try:
@@ -277,7 +286,8 @@ def _write_marker(directory: Path, kind: str) -> None:
 @contextmanager
 def _staged(out: Path, check: Callable[[], None]) -> Iterator[None]:
     """Check, create the folders, lock, clean, check again (under the lock); undo the
-    folders created if the job fails; every OSError becomes an OutputPathError."""
+    folders created if the job fails; an OSError about the output location becomes an
+    OutputPathError (one about an input, or a UserError, passes as it is)."""
     check()
     try:
         created = _make_parent(out)
@@ -291,7 +301,10 @@ def _staged(out: Path, check: Callable[[], None]) -> Iterator[None]:
             yield
         ok = True
     except OSError as exc:
-        where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+        name = getattr(exc, "filename", None)
+        if isinstance(exc, UserError) or (name and not _beside(Path(name), out)):
+            raise
+        where = f" ({name})" if name else ""
         raise OutputPathError(f"cannot write {out}: {exc.strerror or exc}{where}") from None
     finally:
         if not ok:

@@ -19,6 +19,7 @@ from .core.records import Guard, Span
 from .errors import UserError
 from .events import builtin_stops
 from .inputs import Inputs
+from .limits import check, output_samples
 from .model import ACTUATED_INPUT_NAMES, GliderModel
 
 
@@ -93,6 +94,12 @@ class Problem:
         set_ = object.__setattr__  # frozen: normalise once, here
         set_(self, "duration_s", _positive("duration_s", self.duration_s))
         set_(self, "dt_s", _positive("dt_s", self.dt_s))
+        samples = output_samples(self.duration_s, self.dt_s)
+        check("HUGSIM_MAX_OUTPUT_BYTES",
+              samples * (self.model.n_states + len(self.model.input_names)) * 8,
+              f"the output of a {self.duration_s:g} s run sampled every {self.dt_s:g} s "
+              f"({samples:.3g} samples of {self.model.n_states} states and "
+              f"{len(self.model.input_names)} inputs) in bytes")
         inputs = Inputs() if self.inputs is None else self.inputs
         if isinstance(inputs, Inputs):
             inputs.check_limits(self.model)

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .checks import is_finite_number, shown
 from .errors import UserError
 from .events import depth_reached, surfaced
 from .files import builtin_names, read_toml, resolve_builtin
@@ -151,8 +152,9 @@ def _options(cls, table: dict, section: str, where: str):
         elif isinstance(default, str):
             if not isinstance(value, str):
                 raise ScenarioError(f"{where}: {section}.{key} = {value!r} must be a string")
-        elif isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ScenarioError(f"{where}: {section}.{key} = {value!r} must be a number")
+        elif not is_finite_number(value) and not (key == "max_step_s" and value == math.inf):
+            raise ScenarioError(f"{where}: {section}.{key} = {shown(value)} must be a finite "
+                                "number")
     return cls(**table)
 
 
@@ -182,8 +184,9 @@ def scenario_from_dict(data: dict, *, source: str = "<dict>") -> Scenario:
         if key not in INITIAL_STATE_KEYS:
             raise ScenarioError(f"{where}: unknown field initial_state.{key} (allowed: "
                                 f"{', '.join(INITIAL_STATE_KEYS)})")
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ScenarioError(f"{where}: initial_state.{key} = {value!r} must be a number")
+        if not is_finite_number(value):
+            raise ScenarioError(f"{where}: initial_state.{key} = {shown(value)} must be a "
+                                "finite number")
     inputs = _table(data, "inputs", where)
     for key, spec in inputs.items():
         if key not in FILE_INPUTS:

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import UserError
 from ..inputs import Inputs
+from ..limits import check
 from ..params import validate_vehicle
 from ..problem import Problem
 from ..solve import kernel_stops
@@ -170,8 +171,12 @@ def simulate_many(
     y0 = np.ascontiguousarray(y0)
     duration_s, dt_s = problem.duration_s, problem.dt_s
     grid_t = problem.grid
+    check("HUGSIM_MAX_RUNS", n_runs, "the runs of the ensemble")
     if trajectories:
         text = trajectory_size_message(n_runs, duration_s, dt_s, model.kind, model.actuators)
+        check("HUGSIM_MAX_ENSEMBLE_BYTES",
+              trajectory_nbytes(n_runs, duration_s, dt_s, model.kind, model.actuators),
+              f"{text}: in bytes")
         logger.info(text)
         if trajectory_nbytes(n_runs, duration_s, dt_s, model.kind,
                              model.actuators) > TRAJECTORY_WARN_BYTES:

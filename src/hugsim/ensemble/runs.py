@@ -15,11 +15,12 @@ from .._version import __version__
 from ..core import batch as _batch
 from ..core.layout import N_ACTUATORS
 from ..errors import UserError
+from ..limits import output_samples
 from ..model import STATE_LONG_NAMES
 from ..outcome import Outcome
 from ..params import validate_vehicle
 from ..params.schema import section_named
-from ..problem import Problem, output_grid
+from ..problem import Problem
 from ..results import CF_UNITS, jsonable
 from ..solve import solve
 from ..solvers import RK4, Dopri5, Scipy
@@ -48,8 +49,7 @@ def trajectory_nbytes(n_runs: int, duration_s: float, dt_s: float, kind: str,
     + 1`` and :func:`n_model_states` states; the processes and dask executors briefly hold
     about twice this while they collect the results.
     """
-    return int(n_runs) * output_grid(duration_s, dt_s).size \
-        * n_model_states(kind, actuators) * 8
+    return int(n_runs * output_samples(duration_s, dt_s) * n_model_states(kind, actuators) * 8)
 
 
 def _size_text(nbytes: float) -> str:
@@ -62,7 +62,7 @@ def _size_text(nbytes: float) -> str:
 def trajectory_size_message(n_runs: int, duration_s: float, dt_s: float, kind: str,
                             actuators: bool = False) -> str:
     """What :func:`simulate_many` reports before storing trajectories."""
-    n_times = output_grid(duration_s, dt_s).size
+    n_times = int(output_samples(duration_s, dt_s))
     n_states = n_model_states(kind, actuators)
     nbytes = trajectory_nbytes(n_runs, duration_s, dt_s, kind, actuators)
     return (f"trajectories=True stores {n_runs} runs x {n_times} times x {n_states} states of "

@@ -9,7 +9,9 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import shown
 from ..errors import UserError
+from ..limits import check
 from ..params.vehicle import Vehicle
 from .common import DISTRIBUTIONS
 from .paths import nominal_value, number, resolve_path
@@ -45,6 +47,7 @@ def grid(axes: Mapping[str, Sequence[float]] | None = None, /,
             raise UserError(f"grid axis {path!r} has no values")
         names.append(path)
         columns.append(values)
+    check("HUGSIM_MAX_RUNS", math.prod(len(c) for c in columns), "the runs of the grid")
     return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*columns)]
 
 
@@ -53,6 +56,9 @@ def _distribution(path: str, spec, vehicle: Vehicle | None) -> tuple[str, float,
     if isinstance(spec, Mapping):
         spec = dict(spec)
         kind = spec.pop("kind", None)
+        if not isinstance(kind, str):
+            raise UserError(f"distribution of {path!r}: kind = {shown(kind)} must be one of "
+                            f"{', '.join(DISTRIBUTIONS)}")
         keys = {"uniform": ("low", "high"), "loguniform": ("low", "high"),
                 "normal": ("mean", "std"), "relative_uniform": ("nominal", "nominal_fraction"),
                 "relative_normal": ("nominal", "nominal_fraction")}
@@ -148,7 +154,8 @@ def sample(distributions: Mapping[str, Any], n: int, seed: int | np.random.SeedS
     list of dict
     """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
-        raise UserError(f"n = {n!r} must be a whole number >= 0")
+        raise UserError(f"n = {shown(n)} must be a whole number >= 0")
+    check("HUGSIM_MAX_RUNS", n, "the random samples (runs)")
     specs = {}
     for path, spec in distributions.items():
         resolve_path(path)

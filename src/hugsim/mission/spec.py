@@ -37,14 +37,15 @@ A mission file::
 from __future__ import annotations
 
 import dataclasses
-import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..checks import is_finite_number, shown, too_long_name
 from ..errors import UserError
 from ..files import builtin_dir, builtin_names, read_toml, resolve_builtin
+from ..limits import check
 from ..model import MODEL_KINDS, check_current
 from ..params import preset_names
 
@@ -262,6 +263,9 @@ def _resolve_vehicle(vehicle: str, source: str, where: str) -> str:
     path = Path(vehicle)
     if not path.is_absolute() and source:
         path = Path(source).parent / path
+    if too_long_name(path) is not None:
+        raise MissionFileError(f"{where}: vehicle = {shown(vehicle)}: a file name is at most "
+                               "255 bytes")
     if not path.is_file():
         raise MissionFileError(f"{where}: vehicle = {vehicle!r}: no such file ({path})")
     return str(path)
@@ -290,8 +294,7 @@ def _leg_from_dict(table: dict, index: int, where: str):
 
 
 def _is_number(value) -> bool:
-    return (isinstance(value, (int, float)) and not isinstance(value, bool)
-            and math.isfinite(value))
+    return is_finite_number(value)
 
 
 def _show(value) -> str:
@@ -335,6 +338,12 @@ def check_mission(mission: Mission) -> None:
     if m.sample_s > m.max_duration_s:
         raise MissionFileError(f"{where}: sample_s = {m.sample_s!r} is longer than "
                                f"max_duration_s = {m.max_duration_s!r}")
+    try:
+        check("HUGSIM_MAX_MISSION_SAMPLES", m.max_duration_s / m.sample_s,
+              f"max_duration_s / sample_s (the control samples of {m.max_duration_s:g} s "
+              f"sampled every {m.sample_s:g} s)")
+    except UserError as exc:
+        raise MissionFileError(f"{where}: {exc}") from None
     _number(where, "seafloor_depth_m", m.seafloor_depth_m, low=0, strict=True, optional=True,
             unit=" [m]")
     try:

@@ -7,10 +7,10 @@ raise :class:`VehicleFileError` naming the field. Physical consistency is then c
 
 from __future__ import annotations
 
-import math
 import warnings
 from pathlib import Path
 
+from ..checks import is_finite_number, shown
 from ..files import builtin_names, read_toml, resolve_builtin
 from .errors import UnphysicalVehicleError, UnphysicalVehicleWarning, VehicleFileError
 from .schema import FileField, FileSection, sections
@@ -98,41 +98,26 @@ def _check_section(data: dict, sec: FileSection, where: str) -> dict:
     return out
 
 
-def _is_finite_number(value) -> bool:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        return False
-    try:
-        return math.isfinite(value)
-    except OverflowError:  # an integer beyond the float range
-        return False
-
-
 def _convert(value, field: FileField | None, name: str, where: str):
     kind = "num" if field is None else field.kind  # None: a mapping section's term
     if kind in ("num", "optional-num"):
-        if not _is_finite_number(value):
-            raise VehicleFileError(f"{where}: {name} = {_shown(value)} must be a finite number"
+        if not is_finite_number(value):
+            raise VehicleFileError(f"{where}: {name} = {shown(value)} must be a finite number"
                                    + (f" [{field.unit}]" if field is not None and field.unit
                                       else ""))
         return float(value)
     if kind == "vec3":
         if (not isinstance(value, list) or len(value) != 3
-                or not all(_is_finite_number(v) for v in value)):
-            raise VehicleFileError(f"{where}: {name} = {_shown(value)} must be a list of 3 "
+                or not all(is_finite_number(v) for v in value)):
+            raise VehicleFileError(f"{where}: {name} = {shown(value)} must be a list of 3 "
                                    f"finite numbers [{field.unit}]")
         return tuple(float(v) for v in value)
     if not isinstance(value, str):
-        raise VehicleFileError(f"{where}: {name} = {_shown(value)} must be a string")
+        raise VehicleFileError(f"{where}: {name} = {shown(value)} must be a string")
     if kind == "choice" and value not in field.choices:
         raise VehicleFileError(f"{where}: {name} = {value!r} is not one of "
                                f"{', '.join(field.choices)}")
     return value
-
-
-def _shown(value) -> str:
-    """A value for a message, shortened (a 400-digit integer, a deep table)."""
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def vehicle_from_dict(data: dict, *, source: str = "<dict>") -> Vehicle:
@@ -171,7 +156,7 @@ def _check_provenance(table, source: str) -> None:
             raise VehicleFileError(f"{source}: unknown field provenance.{key} (allowed: "
                                    f"{', '.join(PROVENANCE_KEYS)})")
         if not isinstance(value, str):
-            raise VehicleFileError(f"{source}: provenance.{key} = {_shown(value)} must be a "
+            raise VehicleFileError(f"{source}: provenance.{key} = {shown(value)} must be a "
                                    "string")
 
 

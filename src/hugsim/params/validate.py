@@ -34,7 +34,8 @@ def validate_vehicle(vehicle: Vehicle, *, sections=None) -> list[Finding]:
     out: list[Finding] = _declared(vehicle, None if sections is None else set(sections))
     for name, rule in rules.items():
         try:
-            out += rule(vehicle)
+            with np.errstate(all="ignore"):  # absurd values make absurd eigenvalues, not noise
+                out += rule(vehicle)
         except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
             # values so far out (a zero mass, 1e308) that the rule's arithmetic fails: the
             # vehicle is not valid, and the declared checks above usually say why
