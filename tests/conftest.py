@@ -122,7 +122,10 @@ def cli(workdir, capsys):
 
     def run(*argv):
         capsys.readouterr()
-        code = main([str(a) for a in argv])
+        try:
+            code = main([str(a) for a in argv])
+        except SystemExit as exc:  # argparse's usage errors: the status the shell sees
+            code = exc.code
         out, err = capsys.readouterr()
         return code, out, err
 

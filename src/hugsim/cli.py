@@ -13,10 +13,12 @@
     hugsim mission FILE_OR_NAME [-o DIR] fly a mission, write results/<mission>/
     hugsim mission --list                list the built-in missions
 
-Exit status: 0 success; 1 the run diverged (its data are still written, marked so) or a
-vehicle failed validation; 2 bad input (unknown name, bad file, out-of-limit command, an
-output path that holds what hugsim did not write); 3 an internal error (a bug: please
-report it with the traceback); 130 interrupted (Ctrl-C). See docs/reliability.md.
+Exit status: 0 success; 1 the result is not valid (the run diverged or ran out of its step
+or time budget, or the vehicle is physically inconsistent; its data are still written,
+marked so) or a vehicle failed validation; 2 bad input (unknown name, bad file,
+out-of-limit command, an output path that holds what hugsim did not write); 3 an internal
+error (a bug: please report it with the traceback); 130 interrupted (Ctrl-C). See
+docs/reliability.md.
 """
 
 from __future__ import annotations
@@ -78,19 +80,20 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--vehicle", help=f"preset ({', '.join(preset_names())}) or a vehicle "
                                        ".toml file, instead of the scenario's vehicle")
     run.add_argument("--model", choices=MODEL_KINDS, help="model instead of the scenario's")
-    run.add_argument("--duration", type=float, metavar="SECONDS", help="run length [s]")
-    run.add_argument("--dt", type=float, metavar="SECONDS", help="output grid spacing [s]")
+    run.add_argument("--duration", type=_positive_arg, metavar="SECONDS", help="run length [s]")
+    run.add_argument("--dt", type=_positive_arg, metavar="SECONDS",
+                     help="output grid spacing [s]")
     run.add_argument("--method", choices=sorted(METHODS) + ["RK4"],
                      help="integration method: a scipy solve_ivp method, or RK4 (fixed step "
                           "--max-step, compiled backend)")
-    run.add_argument("--max-step", type=float, metavar="SECONDS",
+    run.add_argument("--max-step", type=_positive_arg, metavar="SECONDS",
                      help="largest step [s] (the fixed step of RK4)")
     run.add_argument("--backend", choices=("auto", "compiled", "scipy"), default="auto",
                      help="integration path: compiled (the whole run in numba; RK45 only), "
                           "scipy (scipy's solver over the compiled right-hand side), or auto "
                           "(compiled when the method is RK45; default)")
-    run.add_argument("--rtol", type=float, help="relative tolerance")
-    run.add_argument("--atol", type=float, help="absolute tolerance")
+    run.add_argument("--rtol", type=_positive_arg, help="relative tolerance")
+    run.add_argument("--atol", type=_positive_arg, help="absolute tolerance")
     run.add_argument("--allow-unphysical", action="store_true",
                      help="accept a physically inconsistent vehicle such as "
                           "latifah2023-printed (its findings are printed as warnings)")
@@ -258,6 +261,17 @@ docs/missions.md, and the built-in missions (hugsim mission --list)."""
 TRIM_CASES = ("glide", "level", "straight", "spiral")
 
 
+def _positive_arg(text: str) -> float:
+    """A command-line number > 0 and finite (argparse names the option in its error)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number > 0")
+    return value
+
+
 def _current_arg(text: str) -> tuple[float, float, float]:
     from .model import check_current
     try:
@@ -370,11 +384,19 @@ def _run(args) -> int:
     for w in [*caught, *more]:
         print(f"hugsim: warning: {w.message}", file=sys.stderr)
     print(result.report([("files", f"{out}/ ({', '.join(_listing(out))})")]))
-    if not result.ok:
-        print(f"hugsim: {result.message}. The data up to that point are in "
-              f"{out} and are marked invalid (summary.json: \"valid\": false).", file=sys.stderr)
-        return EXIT_DIVERGED
-    return EXIT_OK
+    return _invalid_exit(result, out)
+
+
+def _invalid_exit(result, out: Path) -> int:
+    """EXIT_OK for a valid result; else say why it is not and return EXIT_DIVERGED."""
+    if result.valid:
+        return EXIT_OK
+    why = (f"{result.message}. The data up to that point are" if not result.ok else
+           f"the vehicle is physically inconsistent ({len(result.vehicle_findings)} "
+           "finding(s), allowed by --allow-unphysical). The data are")
+    print(f"hugsim: {why} in {out} and are marked invalid (summary.json: \"valid\": false).",
+          file=sys.stderr)
+    return EXIT_DIVERGED
 
 
 def _listing(directory: Path) -> list[str]:
@@ -409,10 +431,8 @@ def _mission_command(args) -> int:
         flown.write_files(staged, figures=not args.no_figures)
     print(flown.report([("files", f"{out}/ ({', '.join(_listing(out))})")]))
     result = flown.result
-    if not result.ok:
-        print(f"hugsim: {result.message}. The data up to that point are in "
-              f"{out} and are marked invalid (summary.json: \"valid\": false).", file=sys.stderr)
-        return EXIT_DIVERGED
+    if not result.valid:
+        return _invalid_exit(result, out)
     if result.status != "completed":
         print(f"hugsim: warning: the mission did not finish: {result.message}", file=sys.stderr)
     return EXIT_OK

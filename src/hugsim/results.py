@@ -102,6 +102,20 @@ class SimResult:
         return self.status in ("completed", "event")
 
     @property
+    def vehicle_findings(self) -> list:
+        """The physical-consistency findings of the vehicle flown (empty if none):
+        a run of an unphysical vehicle (``allow_unphysical``) is never valid."""
+        from .params import validate_vehicle
+        return validate_vehicle(self.vehicle)
+
+    @property
+    def valid(self) -> bool:
+        """A result to trust: the run completed (or an event ended it) and the vehicle is
+        physically consistent. ``summary.json``'s ``"valid"``, the netCDF's
+        ``valid_result`` and the CSV's ``valid`` column."""
+        return self.ok and not self.vehicle_findings
+
+    @property
     def state_names(self) -> tuple[str, ...]:
         return self.model.state_names
 
@@ -218,7 +232,8 @@ class SimResult:
             "current_ms": list(self.model.current_ms),
             "status": self.status,
             "message": self.message,
-            "valid": self.ok,
+            "valid": self.valid,
+            "vehicle_findings": [str(f) for f in self.vehicle_findings],
             "t_final_s": float(self.t_final),
             "max_surge_speed_ms": stat(np.max, s[:, _U]),
             "time_of_max_surge_speed_s": float(self.t[i_max]) if has else None,
@@ -274,7 +289,7 @@ class SimResult:
             "current_ms": json.dumps(list(self.model.current_ms)),
             "status": self.status,
             "status_message": self.message,
-            "valid_result": int(self.ok),
+            "valid_result": int(self.valid),
             "t_final_s": float(self.t_final),
             "solver": json.dumps(self.solver),
             "vehicle_parameters_json": json.dumps(jsonable(self.vehicle.to_dict())),
@@ -322,6 +337,7 @@ class SimResult:
         columns += [(f"{n} [{OUTPUTS[n][0]}]", v) for n, v in out.items()]
         columns += [(f"{n} [{a.get('units', '1')}]", v)
                     for n, (v, a) in self.extra_variables.items()]
+        columns.append(("valid [1]", np.full(len(self.t), float(self.valid))))
         header = ",".join(c for c, _ in columns)
         table = np.column_stack([v for _, v in columns]) if len(self.t) else \
             np.zeros((0, len(columns)))
@@ -334,7 +350,7 @@ class SimResult:
         s = self.summary()
         rows = [
             ("scenario", s["scenario"]), ("vehicle", s["vehicle"]), ("model", s["model"]),
-            ("status", s["status"] if self.ok else f"{s['status']} (INVALID RESULT)"),
+            ("status", s["status"] if self.valid else f"{s['status']} (INVALID RESULT)"),
             ("message", s["message"]), ("simulated time", f"{s['t_final_s']:.6g} s"),
         ]
         if s["max_surge_speed_ms"] is not None:

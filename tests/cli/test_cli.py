@@ -174,8 +174,9 @@ def test_elevator_beyond_its_limit_is_bad_input(cli, workdir):
         (["run", "paper-9.9", "--no-figures"], ["paper-9.9"]),
         (["run", "paper-thruster", "--vehicle", "no-such-glider", "--no-figures"],
          ["no-such-glider"]),
-        (["run", "paper-thruster", "--duration", "-5", "--no-figures"], ["duration_s"]),
-        (["run", "paper-thruster", "--dt", "0", "--no-figures"], ["dt_s"]),
+        (["run", "paper-thruster", "--duration", "-5", "--no-figures"],
+         ["argument --duration", "'-5' is not a finite number > 0"]),
+        (["run", "paper-thruster", "--dt", "0", "--no-figures"], ["argument --dt"]),
         (["run", "missing.toml", "--no-figures"], ["missing.toml"]),
     ],
     ids=["unknown-scenario", "unknown-vehicle", "negative-duration", "zero-dt",
@@ -184,7 +185,7 @@ def test_elevator_beyond_its_limit_is_bad_input(cli, workdir):
 def test_bad_input_exits_2_and_writes_nothing(cli, workdir, argv, words):
     code, _, err = cli(*argv)
     assert code == 2
-    assert err.startswith("hugsim: error:")
+    assert err.startswith("hugsim: error:") or "hugsim run: error: argument" in err
     for word in words:
         assert word in err
     assert _tree(workdir) == []
@@ -408,9 +409,9 @@ def test_run_in_a_current(cli, workdir):
 
 @pytest.mark.parametrize("value", ["0.1,0.2", "a,b,c", "0.1,nan,0"])
 def test_run_rejects_a_bad_current(cli, value):
-    with pytest.raises(SystemExit) as exc:
-        cli("run", "paper-thruster", "--current", value)
-    assert exc.value.code == 2
+    code, _, err = cli("run", "paper-thruster", "--current", value)
+    assert code == 2
+    assert "argument --current" in err
 
 
 # ---------------------------------------------------------------------- exit codes

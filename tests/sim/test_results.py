@@ -182,6 +182,8 @@ def test_csv_round_trip(glide, tmp_path):
             expected = glide.input(name[len("input_"):])
         elif name in LONG:
             expected = glide.states[:, LONG.index(name)]
+        elif name == "valid":  # the run's validity, on every row
+            expected = np.full(len(glide.t), float(glide.valid))
         else:
             expected = out[name]
         np.testing.assert_allclose(table[:, k], expected, rtol=1e-9, atol=0, err_msg=column)

@@ -50,7 +50,7 @@ def mission_report(flown, extra_rows: Sequence[tuple[str, str]] = ()) -> str:
              for row in [header, *rows]]
     totals = [
         ("mission", s["mission"]), ("vehicle", s["vehicle"]), ("model", s["model"]),
-        ("status", s["status"] if result.ok else f"{s['status']} (INVALID RESULT)"),
+        ("status", s["status"] if result.valid else f"{s['status']} (INVALID RESULT)"),
         ("message", s["message"]), ("simulated time", f"{s['t_final_s']:.6g} s"),
     ]
     if s["horizontal_distance_m"] is not None:

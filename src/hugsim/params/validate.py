@@ -10,6 +10,7 @@ here read several.
 
 from __future__ import annotations
 
+import math
 from functools import cache
 
 import numpy as np
@@ -212,10 +213,65 @@ def _equations(v: Vehicle) -> list[Finding]:
     return out
 
 
+def _plausible(v: Vehicle) -> list[Finding]:
+    """Values a hybrid glider or AUV cannot have: they are nearly always a unit slip (a
+    length in mm, a volume in litres, a mass in grams, a density of 1.0) or a vehicle
+    that capsizes. The ranges are wide: every real glider sits well inside them."""
+    out = []
+    length, diameter = v.length_m, v.diameter_m
+    for field, value, lo, hi, hint in (
+            ("vehicle.length_m", length, 0.3, 30.0, "a hull length in m (not mm)"),
+            ("vehicle.diameter_m", diameter, 0.03, 3.0, "a hull diameter in m (not mm)"),
+            ("environment.water_density_kgm3", v.environment.water_density_kgm3, 990.0,
+             1060.0, "water: about 1000 fresh, 1020-1030 in the sea, in kg/m^3"),
+            ("environment.gravity_ms2", v.environment.gravity_ms2, 9.7, 9.9,
+             "the Earth's gravity, 9.78-9.83 m/s^2")):
+        if not lo <= value <= hi:
+            out.append(Finding(field, value, f"outside [{lo:g}, {hi:g}]: {hint}"))
+    if diameter >= length:
+        out.append(Finding("vehicle.diameter_m", diameter,
+                           f"not below the length {length:g} m: a hull is slender"))
+    cylinder = math.pi / 4 * diameter**2 * length
+    volume = v.hydrostatics.displaced_volume_m3
+    if cylinder > 0 and not 0.2 * cylinder <= volume <= 1.2 * cylinder:
+        out.append(Finding("hydrostatics.displaced_volume_m3", volume,
+                           f"{volume / cylinder:.3g} times the hull's cylinder "
+                           f"(pi/4 D^2 L = {cylinder:.4g} m^3); a volume in m^3 (not litres)?"))
+    mass, displaced = v.rigid_body.mass_kg, v.environment.water_density_kgm3 * volume
+    if mass > 0 and abs(mass - displaced) > 0.1 * mass:
+        out.append(Finding("rigid_body.mass_kg", mass,
+                           f"differs from the displaced mass rho V = {displaced:.4g} kg by "
+                           f"{100 * abs(mass - displaced) / mass:.3g} %: a glider is trimmed "
+                           "near neutral (a mass in kg, not g?)"))
+    z_g, z_b = v.rigid_body.cg_m[2], v.hydrostatics.cb_m[2]
+    if z_g < z_b:
+        out.append(Finding("rigid_body.cg_m[2]", z_g,
+                           f"the CG is above the CB (z_G < z_B = {z_b:g} m, z down): the "
+                           "vehicle is statically unstable and capsizes"))
+    for name in ("elevator", "rudder"):
+        fin = getattr(v, name)
+        for key in ("min_deg", "max_deg"):
+            if abs(getattr(fin, key)) > 90.0:
+                out.append(Finding(f"{name}.{key}", getattr(fin, key),
+                                   "beyond +-90 deg: a fin deflection in degrees?"))
+    mm = v.moving_mass
+    for key in ("stroke_min_m", "stroke_max_m"):
+        if abs(getattr(mm, key)) > length / 2:
+            out.append(Finding(f"moving_mass.{key}", getattr(mm, key),
+                               f"beyond half the hull length ({length / 2:g} m): in m?"))
+    be = v.buoyancy_engine
+    for key in ("volume_min_L", "volume_max_L"):
+        if abs(getattr(be, key)) * 1e-3 > 0.2 * volume:
+            out.append(Finding(f"buoyancy_engine.{key}", getattr(be, key),
+                               f"more than 20 % of the hull volume ({volume * 1e3:.4g} L): in "
+                               "litres?"))
+    return out
+
+
 # the rules that read more than one field (the single-field ones are declared: CHECKS)
 RULES = {"inertia": _inertia, "mass_matrices": _mass_matrices, "damping": _damping,
          "buoyancy_model": _buoyancy_model, "moving_mass": _moving_mass, "equations": _equations,
-         "lift_drag": _lift_drag}
+         "lift_drag": _lift_drag, "plausible": _plausible}
 # the vehicle-file sections each rule reads
 RULE_SECTIONS = {
     "inertia": {"rigid_body"},
@@ -225,5 +281,7 @@ RULE_SECTIONS = {
     "moving_mass": {"moving_mass", "rigid_body"},
     "equations": {"equations"},
     "lift_drag": {"lift_drag", "hydrodynamics"},
+    "plausible": {"vehicle", "environment", "hydrostatics", "rigid_body", "elevator", "rudder",
+                  "moving_mass", "buoyancy_engine"},
 }
 
