@@ -32,7 +32,7 @@ from scipy.optimize import differential_evolution, least_squares
 
 from ._version import __version__
 from .ensemble import nominal_value, resolve_path, vary_vehicle
-from .errors import UserError
+from .errors import UserError, failure_text
 from .files import read_toml
 from .model import STATE_NAMES_6DOF
 from .outputs import result_file
@@ -203,6 +203,9 @@ class CalibrationResult:
     description: str = ""
     rtol: float = 1e-9
     atol: float = 1e-12
+    # evaluations that could not be run (an invalid vehicle within the bounds, an error),
+    # each "{values}: reason"; the fit saw DIVERGED_PENALTY residuals there
+    failures: list[str] = field(default_factory=list)
 
     @property
     def names(self) -> list[str]:
@@ -280,6 +283,9 @@ class CalibrationResult:
                      "     simulated  residual/sigma")
         for label, target, sim, r in self.target_table():
             lines.append(f"  {label:<48} {target:>10.6g} {sim:>13.6g} {r:>15.4g}")
+        if self.failures:
+            lines.append(f"  {len(self.failures)} evaluation(s) could not be run and were "
+                         f"penalised; the first: {self.failures[0]}")
         return "\n".join(lines)
 
     def write_preset(self, path: str | Path) -> Path:
@@ -396,16 +402,33 @@ def calibrate(base: Vehicle, free: Sequence[FreeParameter], targets: Sequence[Ta
     lo, hi, x0 = np.array(lo), np.array(hi), np.array(x0)
     counter = [0]
 
+    failures = []
+    sections = {p.path.split(".")[0] for p in free}
+    known = {f.field for f in validate_vehicle(base)}  # a knowingly inconsistent base
+
     def residuals(x):
-        vehicle = vary_vehicle(base, dict(zip([p.path for p in free], x.tolist(), strict=True)))
+        changes = dict(zip([p.path for p in free], x.tolist(), strict=True))
         runs, out = {}, []
+        try:
+            vehicle = vary_vehicle(base, changes)
+            new = [str(f) for f in validate_vehicle(vehicle, sections=sections)
+                   if f.field not in known]
+            if new:  # an unphysical vehicle within the bounds: not a fit
+                raise UserError("invalid: " + "; ".join(new))
+        except Exception as exc:  # noqa: BLE001 - one evaluation must not end the fit
+            failures.append(f"{changes}: {failure_text(exc)}")
+            vehicle = None
         for t in targets:
             key = id(t.scenario)
-            if key not in runs:
+            if key not in runs and vehicle is not None:
                 counter[0] += 1
-                runs[key] = _scenario_run(vehicle, t.scenario, rtol, atol)
-            r = runs[key]
-            if r.ok:
+                try:
+                    runs[key] = _scenario_run(vehicle, t.scenario, rtol, atol)
+                except Exception as exc:  # noqa: BLE001 - an invalid vehicle, a failed run
+                    failures.append(f"{changes}: {failure_text(exc)}")
+                    runs[key] = None
+            r = runs.get(key)
+            if r is not None and r.ok:
                 out.append(t.residuals(r))
             else:  # a large constant residual of the target's size: steer the fit away
                 size = 1 if t.series is None else \
@@ -424,7 +447,8 @@ def calibrate(base: Vehicle, free: Sequence[FreeParameter], targets: Sequence[Ta
                         xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=max_nfev)
     return CalibrationResult(name, base, list(free), list(targets), sol.x, np.array(x0),
                              sol.fun, sol.jac, bool(sol.success), sol.message, counter[0],
-                             method, description=description, rtol=rtol, atol=atol)
+                             method, description=description, rtol=rtol, atol=atol,
+                             failures=failures)
 
 
 def load_config(path: str | Path):

@@ -190,8 +190,10 @@ def _parser() -> argparse.ArgumentParser:
         "sweep", help="run an ensemble (parameter grid or Monte Carlo) from a TOML config",
         description="Run many simulations of one scenario with varied vehicle parameters "
                     "([grid] and/or [random] tables; see docs/ensembles.md) and write one "
-                    "netCDF Dataset with a run dimension. Diverged runs are recorded, not "
-                    "fatal.")
+                    "netCDF Dataset with a run dimension. Diverged, invalid and failed runs "
+                    "are recorded with their reasons, not fatal; a worker process that dies "
+                    "has its runs run again. Ctrl-C writes the runs finished so far to "
+                    "OUT.incomplete.nc (attribute complete = 0) and exits 130.")
     sweep.add_argument("config", type=Path, help="sweep .toml file")
 
     cal = sub.add_parser(
@@ -338,8 +340,10 @@ def main(argv: list[str] | None = None) -> int:
     except _USER_ERRORS as exc:
         print(f"hugsim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("hugsim: interrupted (Ctrl-C); nothing was written for the unfinished job",
+    except KeyboardInterrupt as exc:
+        from .ensemble import EnsembleInterrupted
+        print(f"hugsim: {exc}" if isinstance(exc, EnsembleInterrupted) else
+              "hugsim: interrupted (Ctrl-C); nothing was written for the unfinished job",
               file=sys.stderr)
         return EXIT_INTERRUPTED
     except Exception:

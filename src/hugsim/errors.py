@@ -23,4 +23,11 @@ class OutputPathError(UserError):
     a symbolic link, its folder cannot be written, or another hugsim process is writing it."""
 
 
-__all__ = ["MissingFileError", "OutputPathError", "UserError"]
+def failure_text(exc: BaseException) -> str:
+    """An error that one run (of an ensemble, of a calibration's evaluations) is recorded
+    with: a user error's own message, or the type and message of anything else (an
+    overflow, a division by zero)."""
+    return str(exc) if isinstance(exc, UserError) else f"{type(exc).__name__}: {exc}"
+
+
+__all__ = ["MissingFileError", "OutputPathError", "UserError", "failure_text"]

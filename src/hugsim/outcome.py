@@ -38,11 +38,12 @@ class StopReason(enum.Enum):
     TIME_BUDGET = "time_budget"  # stopped: the wall-time budget is spent
     INTERRUPTED = "interrupted"  # stopped: Ctrl-C (an ensemble's unfinished runs)
     INVALID = "invalid"  # not run: the parameter set or set-up is invalid (ensembles)
+    FAILED = "failed"  # an ensemble's run raised an error, or its worker process died
 
     @property
     def status(self) -> str:
         """``"completed"``, ``"event"``, ``"stopped"`` (a budget or Ctrl-C; the result is
-        partial), ``"invalid"`` or ``"diverged"``."""
+        partial), ``"invalid"``, ``"failed"`` or ``"diverged"``."""
         if self is StopReason.COMPLETED:
             return "completed"
         if self in _EVENTS:
@@ -51,12 +52,15 @@ class StopReason(enum.Enum):
             return "stopped"
         if self is StopReason.INVALID:
             return "invalid"
+        if self is StopReason.FAILED:
+            return "failed"
         return "diverged"
 
 
 _EVENTS = (StopReason.DEPTH, StopReason.SURFACE, StopReason.EVENT, StopReason.TIME_LIMIT)
 _STOPPED = (StopReason.STEP_BUDGET, StopReason.TIME_BUDGET, StopReason.INTERRUPTED)
 REASON_CODES = tuple(r.value for r in StopReason)
+STATUSES = ("completed", "event", "diverged", "stopped", "invalid", "failed")
 
 
 @dataclass(frozen=True)
@@ -108,9 +112,19 @@ class Outcome:
     def invalid(cls, why: str) -> Outcome:
         return cls(StopReason.INVALID, math.nan, math.nan, detail=why)
 
+    @classmethod
+    def failed(cls, why: str) -> Outcome:
+        """An ensemble's run that raised ``why`` or whose worker process died."""
+        return cls(StopReason.FAILED, math.nan, math.nan, detail=why)
+
+    @classmethod
+    def not_run(cls) -> Outcome:
+        """An ensemble's run that Ctrl-C stopped before it started."""
+        return cls(StopReason.INTERRUPTED, math.nan, math.nan, detail="not run")
+
     @property
     def status(self) -> str:
-        """``"completed"``, ``"event"``, ``"invalid"`` or ``"diverged"``."""
+        """One of :data:`STATUSES` (see :attr:`StopReason.status`)."""
         return self.reason.status
 
     @property
@@ -135,6 +149,10 @@ class Outcome:
             text = f"stopped by event '{self.event}' at t = {self.t:.6g} s"
         elif r is StopReason.INVALID:
             text = f"invalid: {self.detail}"
+        elif r is StopReason.FAILED:
+            text = f"failed: {self.detail}"
+        elif r is StopReason.INTERRUPTED and self.detail == "not run":
+            text = "not run: the ensemble was interrupted (Ctrl-C) before this run started"
         elif r in _STOPPED:
             text = f"stopped: {self._why()}; last valid state at t = {self.t_valid:.6g} s"
         elif self.initial:
@@ -234,5 +252,5 @@ def kernel_outcome(o, state_names, guard, event_names, solver=None) -> Outcome:
                          initial=n_out == 0)
 
 
-__all__ = ["REASON_CODES", "Outcome", "StopReason", "guard_outcome", "kernel_outcome",
+__all__ = ["REASON_CODES", "STATUSES", "Outcome", "StopReason", "guard_outcome", "kernel_outcome",
            "rhs_failure"]

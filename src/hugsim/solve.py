@@ -107,8 +107,8 @@ def solve(problem: Problem, solver: Dopri5 | RK4 | Scipy = Dopri5()) -> SimResul
     x0 = np.array(problem.x0)
 
     def run(control):
-        return K.integrate(model.kernel_kind, model.params, x0, *setup[:3], control,
-                           *setup[4:6], out)
+        return K.integrate_outcome(model.kernel_kind, model.params, x0, *setup[:3], control,
+                                   *setup[4:6], out)
 
     o = None
     if math.isinf(solver.max_wall_s):  # most runs are short: run them here, as they are

@@ -338,6 +338,18 @@ def test_differential_evolution_finds_the_same_thrust(hug, level):
     assert de.values[0] == pytest.approx(8.9 * 0.75**2, rel=1e-4)
 
 
+def test_evaluations_that_cannot_run_are_penalised_and_recorded(hug, level):
+    """Bounds that reach into invalid vehicles (a negative thrust): the global search
+    tries them, each is recorded with its reason and steers the fit away, and the fit
+    still finds the thrust of the analytic test above."""
+    free = [FreeParameter(THRUST_PATH, -5.0, 10.0, initial=3.0)]
+    res = calibrate(hug, free, [Target(level, "max_surge_speed", 0.75, 0.001)],
+                    method="differential_evolution", seed=3)
+    assert res.values[0] == pytest.approx(8.9 * 0.75**2, rel=1e-4)
+    assert res.failures and all("max_thrust_N" in f for f in res.failures)
+    assert f"{len(res.failures)} evaluation(s) could not be run" in res.report()
+
+
 def _level_constants(hug):
     m = hug.rigid_body.mass_kg - hug.added_mass.derivatives["X_udot"]
     thrust, xuu = hug.thruster.max_thrust_N, abs(hug.damping.coefficients["X_uu"])

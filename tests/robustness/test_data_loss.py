@@ -319,5 +319,78 @@ def test_ctrl_c_is_a_one_line_message_and_exit_130(workdir):
     assert [p.name for p in workdir.iterdir()] == []
 
 
+# ------------------------------------------------------- sweeps that lose nothing
+
+# small chunks, so that runs are finished soon after the workers start
+PROCESS_SWEEP = SWEEP.replace('executor = "serial"',
+                              'executor = "processes"\nn_jobs = 2\nchunk_size = 20')
+
+
+def _loky_workers(pid: int) -> list[int]:
+    """The loky worker processes that ``pid`` started (from /proc)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        try:
+            ppid = int((entry / "stat").read_text().rpartition(")")[2].split()[1])
+            if ppid == pid and b"LokyProcess" in (entry / "cmdline").read_bytes():
+                found.append(int(entry.name))
+        except (OSError, ValueError, IndexError):
+            continue
+    return found
+
+
+def _start_sweep_with_workers(workdir: Path, runs: int, duration: float):
+    config = workdir / "big.toml"
+    config.write_text(PROCESS_SWEEP.format(runs=runs, duration=duration))
+    proc = subprocess.Popen([*HUGSIM, "sweep", config, "-o", "s.nc"], cwd=workdir,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)  # its own group, as a shell job
+    end = time.monotonic() + 120
+    while len(_loky_workers(proc.pid)) < 2:
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < end, "the sweep's workers never started"
+        time.sleep(0.05)
+    time.sleep(6.0)  # the workers have started (importing hugsim takes seconds) and run
+    return proc
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_a_killed_sweep_worker_loses_no_run(workdir):
+    proc = _start_sweep_with_workers(workdir, runs=4000, duration=60.0)
+    os.kill(_loky_workers(proc.pid)[0], signal.SIGKILL)
+    out, err = proc.communicate(timeout=600)
+    assert proc.returncode == 0, err
+    _no_traceback(err)
+    assert "worker processes died 1 time(s) (exit code {SIGKILL(-9)})" in out
+    with xr.open_dataset(workdir / "s.nc", engine="h5netcdf") as ds:
+        assert ds.sizes["run"] == 4000 and set(ds.status.values) == {"completed"}
+        assert ds.attrs["complete"] == 1
+        assert json.loads(ds.attrs["worker_deaths_json"]) == ["exit code {SIGKILL(-9)}"]
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_ctrl_c_during_a_sweep_writes_its_finished_runs_beside_the_output(workdir):
+    small = workdir / "small.toml"
+    small.write_text(SWEEP.format(runs=2, duration=20.0))
+    _timed(["sweep", small, "-o", "s.nc"], workdir)
+    before = (workdir / "s.nc").read_bytes()
+    proc = _start_sweep_with_workers(workdir, runs=40000, duration=60.0)
+    start = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C in a terminal: the whole process group
+    _, err = proc.communicate(timeout=120)
+    assert time.monotonic() - start < 30
+    assert proc.returncode == 130, err
+    _no_traceback(err)
+    assert err.strip().count("\n") == 0 and "written to s.incomplete.nc" in err, err
+    assert (workdir / "s.nc").read_bytes() == before  # the complete earlier sweep is kept
+    with xr.open_dataset(workdir / "s.incomplete.nc", engine="h5netcdf") as ds:
+        finished = ds.reason.values != "interrupted"
+        assert ds.attrs["complete"] == 0 and ds.attrs["n_finished"] == finished.sum() > 0
+        assert set(ds.status.values[finished]) == {"completed"}
+        assert ds.sizes["run"] == 40000 and finished.sum() < 40000
+    assert sorted(p.name for p in workdir.iterdir() if not p.name.startswith(".")) == [
+        "big.toml", "s.incomplete.nc", "s.nc", "small.toml"]
+
+
 if os.name != "posix":  # pragma: no cover
     pytest.skip("POSIX signals and flock", allow_module_level=True)

@@ -86,3 +86,33 @@ def test_ctrl_c_stops_a_long_compiled_integration_within_a_second(tmp_path):
     assert proc.returncode == 130, err
     assert time.monotonic() - sent < 1.5, "the kernel did not stop promptly"
     assert "Traceback" not in err and not (tmp_path / "out").exists()
+
+
+INTERRUPTED_LOOP = """
+import os, signal, subprocess, sys
+import hugsim
+from hugsim.model import GliderModel
+from hugsim.params import load_vehicle
+model = GliderModel(load_vehicle("hug-consistent"), "longitudinal")
+problem = hugsim.Problem(model, hugsim.Inputs(buoyancy_change=-1.0, thrust=1.0), 10.0)
+hugsim.solve(problem)
+for k in range({n}):
+    # a real SIGINT from another process, at a moment unrelated to the loop
+    subprocess.Popen(["sh", "-c", f"sleep 0.0{{k % 10}}3; kill -INT {{os.getpid()}}"])
+    try:
+        while True:
+            hugsim.solve(problem)
+    except KeyboardInterrupt:
+        pass
+print("survived")
+"""
+
+
+def test_ctrl_c_during_many_short_runs_is_a_keyboardinterrupt_every_time(tmp_path):
+    """Short runs' kernels run in the calling thread; a Ctrl-C that lands while one
+    returns must be a KeyboardInterrupt. (numba's boxing of a returned array fails when
+    a signal is pending: it gave a SystemError or, for a NamedTuple, a segmentation
+    fault; hugsim.core.integrate.integrate_outcome returns through arrays passed in.)"""
+    proc = subprocess.run([sys.executable, "-c", INTERRUPTED_LOOP.format(n=40)],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0 and proc.stdout.strip() == "survived", proc.stderr[-2000:]

@@ -77,10 +77,11 @@ class HoldStepper:
                 return None, res.outcome.shifted(t)
             return np.array(res.x_final, dtype=float), None
         span = np.array([0.0, hold_s])
-        o = K.integrate(self.model.kernel_kind, self.model.params,
-                        np.ascontiguousarray(x, dtype=float), Span(span, span),
-                        Schedule(self._times, u, self._offsets, self._modes), self._tableau,
-                        self._control, self._guard, self._stops, self._out)
+        o = K.integrate_outcome(self.model.kernel_kind, self.model.params,
+                                np.ascontiguousarray(x, dtype=float), Span(span, span),
+                                Schedule(self._times, u, self._offsets, self._modes),
+                                self._tableau, self._control, self._guard, self._stops,
+                                self._out)
         if o.status != K.RUN_COMPLETED:
             return None, kernel_outcome(o, self.model.state_names, self.guard, {},
                                         self.solver).shifted(t)

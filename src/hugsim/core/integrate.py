@@ -154,7 +154,7 @@ def _halted(control, attempts):
     return WHY_NONE
 
 
-@kernel(nogil=True)
+@kernel
 def integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out):
     """Integrate from span.cuts[0] to span.cuts[-1], restarting at each cut (a schedule
     breakpoint), with the explicit Runge-Kutta method ``tableau``.
@@ -186,9 +186,9 @@ def integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out
     -------
     Outcome
 
-    Runs without the GIL, so that a caller can wait in another thread and set
-    ``control.halt`` (Ctrl-C, a wall-time budget); the kernel stops with RUN_HALTED
-    within HALT_CHECK_EVERY step attempts.
+    The kernel stops with RUN_HALTED within HALT_CHECK_EVERY step attempts of a caller
+    setting ``control.halt`` (Ctrl-C, a wall-time budget). Python calls it through
+    :func:`integrate_outcome`.
     """
     cuts, grid = span.cuts, span.grid
     adaptive = tableau.error_order > 0
@@ -329,3 +329,32 @@ def integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out
                 y[i] = y_new[i]
                 K[0, i] = K[s, i]
     return Outcome(RUN_COMPLETED, WHY_NONE, -1, n_out, t, inf, nfev, nsteps, nrej, y, y)
+
+
+@kernel(nogil=True)
+def integrate_fields(kind, prm, y0, span, schedule, tableau, control, guard, stops, out,
+                     fields, ends):
+    """:func:`integrate` without the GIL, its Outcome written into ``fields`` (the nine
+    numbers, float64) and ``ends`` (rows y_final, y_bad); see :func:`integrate_outcome`."""
+    o = integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out)
+    fields[0], fields[1], fields[2], fields[3] = o.status, o.reason, o.index, o.n_out
+    fields[4], fields[5] = o.t_final, o.t_event
+    fields[6], fields[7], fields[8] = o.nfev, o.nsteps, o.nrejected
+    ends[0, :] = o.y_final
+    ends[1, :] = o.y_bad
+
+
+def integrate_outcome(kind, prm, y0, span, schedule, tableau, control, guard, stops, out):
+    """:func:`integrate` called from Python: the same arguments and Outcome, run without
+    the GIL (so that the caller can wait in another thread and set ``control.halt``).
+
+    The kernel writes the Outcome into arrays given to it and returns nothing: numba's
+    boxing of a returned array fails when a Ctrl-C is pending (a SystemError; inside a
+    NamedTuple, a segmentation fault)."""
+    fields, ends = np.empty(9), np.empty((2, y0.shape[0]))
+    integrate_fields(kind, prm, y0, span, schedule, tableau, control, guard, stops, out,
+                     fields, ends)
+    status, reason, index, n_out, nfev, nsteps, nrej = (
+        int(fields[k]) for k in (0, 1, 2, 3, 6, 7, 8))
+    return Outcome(status, reason, index, n_out, float(fields[4]), float(fields[5]), nfev,
+                   nsteps, nrej, ends[0], ends[1])

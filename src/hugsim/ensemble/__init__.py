@@ -26,6 +26,12 @@ physical checks altogether. Values whose arithmetic fails (a zero mass, a 1e308 
 make that run invalid too, with the exception's type and message as its reason. A
 structural mistake (an unknown parameter path, a value that is not a finite number, bad
 options) raises :class:`~hugsim.errors.UserError` before any run.
+
+Nothing is lost. A run whose solve raises is recorded as ``"failed"`` with the error's
+type and message. A worker process that dies (killed, out of memory) takes only its
+chunk with it, and that chunk is run again; a run that kills its worker every time is
+found and recorded as ``"failed"``. Ctrl-C raises :class:`EnsembleInterrupted`, which
+carries the Dataset of the runs finished so far (attribute ``complete = 0``).
 """
 
 from .common import (
@@ -34,6 +40,7 @@ from .common import (
     REASONS,
     RUN_STATUSES,
     TRAJECTORY_WARN_BYTES,
+    EnsembleInterrupted,
     EnsembleSizeWarning,
     SweepConfigError,
 )
@@ -53,6 +60,7 @@ from .sweep import is_ensemble_file, run_sweep_cli, sweep_from_config
 __all__ = [
     "DISTRIBUTIONS",
     "EXECUTORS",
+    "EnsembleInterrupted",
     "EnsembleSizeWarning",
     "ParameterPath",
     "REASONS",

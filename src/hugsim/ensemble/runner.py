@@ -23,6 +23,7 @@ from .common import (
     AUTO_PROGRESS_RUNS,
     EXECUTORS,
     TRAJECTORY_WARN_BYTES,
+    EnsembleInterrupted,
     EnsembleSizeWarning,
     logger,
 )
@@ -113,22 +114,31 @@ def simulate_many(
         Dimension ``run`` (and ``state``; ``time`` with ``trajectories=True``).
         Coordinates: ``run``, each varied parameter by its canonical path (the value used,
         nominal where a run does not set it), ``state``. Variables: ``status``
-        (``"completed"``, ``"event"``, ``"diverged"``, ``"invalid"``), ``reason`` (one of
+        (``"completed"``, ``"event"``, ``"diverged"``, ``"stopped"``, ``"invalid"``,
+        ``"failed"``), ``reason`` (one of
         :data:`REASONS`, from each run's :class:`~hugsim.outcome.Outcome`), ``message``,
         ``t_final`` [s], ``final_state``, the metrics ``max_surge_speed``,
         ``time_of_max_surge_speed``, ``max_speed``, ``min_pitch``, ``max_pitch`` [rad],
         ``min_depth``, ``max_depth``, ``horizontal_distance`` (path length),
         ``x_displacement`` [m, s], the counts ``nfev``, ``nsteps``, ``nrejected``,
         ``n_samples``, and optionally ``trajectory``. A diverged run keeps the metrics of
-        its samples up to the divergence; an invalid one has NaN. Attributes name the
-        vehicle, model, duration, grid, tolerances, guard and executor.
+        its samples up to the divergence; an invalid or failed one has NaN. Attributes name
+        the vehicle, model, duration, grid, tolerances, guard and executor, count the
+        runs per status (``status_counts_json``), say whether every run finished
+        (``complete``, ``n_finished``) and list the worker processes that died
+        (``worker_deaths_json``; their chunks were run again).
 
     Raises
     ------
     UserError
         Before any run, for an unknown parameter path, a non-numeric value, a bad option.
         The values of one run never raise: such a run is recorded as ``"invalid"`` with
-        the reason, and the others go on.
+        the reason, and the others go on. A run whose solve raises, or whose worker
+        process dies (see :func:`~hugsim.ensemble.executors.run_processes`), is
+        recorded as ``"failed"`` with the error's type and message.
+    EnsembleInterrupted
+        Ctrl-C (a KeyboardInterrupt): its ``dataset`` holds the runs that finished, the
+        others with reason ``"interrupted"``, and the attribute ``complete = 0``.
     """
     import xarray  # noqa: F401  (fail early if missing)
 
@@ -196,15 +206,19 @@ def simulate_many(
 
         workers = numba.get_num_threads()
     start = time.perf_counter()
+    interrupted = False
     with progress_bar(show, n_runs, executor) as bar:
-        if executor == "serial":
-            run_serial(job, canonical_runs, y0, col, bar)
-        elif executor == "processes":
-            run_processes(job, canonical_runs, y0, col, bar, workers, chunk_size)
-        elif executor == "dask":
-            run_dask(job, canonical_runs, y0, col, bar, client, chunk_size)
-        else:
-            run_compiled(job, canonical_runs, y0, col, bar, n_jobs, show)
+        try:
+            if executor == "serial":
+                run_serial(job, canonical_runs, y0, col, bar)
+            elif executor == "processes":
+                run_processes(job, canonical_runs, y0, col, bar, workers, chunk_size)
+            elif executor == "dask":
+                run_dask(job, canonical_runs, y0, col, bar, client, chunk_size)
+            else:
+                run_compiled(job, canonical_runs, y0, col, bar, n_jobs, show)
+        except KeyboardInterrupt:
+            interrupted = True
     wall = time.perf_counter() - start
     _, event_names = kernel_stops(problem)
     options = solver.options()
@@ -224,9 +238,12 @@ def simulate_many(
         "wall_time_s": wall,
         "integrator": INTEGRATORS[type(solver).__name__].format(method=options["method"]),
     }
-    return dataset(col, vehicle=vehicle, kind=model.kind, runs=canonical_runs,
-                   state_names=model.state_names, state_units=model.state_units,
-                   grid_t=grid_t, attrs=attrs)
+    ds = dataset(col, vehicle=vehicle, kind=model.kind, runs=canonical_runs,
+                 state_names=model.state_names, state_units=model.state_units,
+                 grid_t=grid_t, attrs=attrs)
+    if interrupted:
+        raise EnsembleInterrupted(ds)
+    return ds
 
 
 INTEGRATORS = {"Dopri5": "Dormand-Prince 5(4), hugsim compiled (scipy RK45 steps)",

@@ -14,10 +14,10 @@ import numpy as np
 from .._version import __version__
 from ..core import batch as _batch
 from ..core.layout import N_ACTUATORS
-from ..errors import UserError
+from ..errors import failure_text
 from ..limits import output_samples
 from ..model import STATE_LONG_NAMES
-from ..outcome import Outcome
+from ..outcome import Outcome, StopReason
 from ..params import validate_vehicle
 from ..params.schema import section_named
 from ..problem import Problem
@@ -89,12 +89,6 @@ class Job:
         return self.problem.grid.size
 
 
-def _failure_text(exc: BaseException) -> str:
-    """An exception in a run's set-up, as the run's reason: a user error's message, or
-    the type and message of anything else (an overflow, a division by zero)."""
-    return str(exc) if isinstance(exc, UserError) else f"{type(exc).__name__}: {exc}"
-
-
 def prepare(job: Job, changes: Mapping[str, float], x0: np.ndarray) -> Problem | Outcome:
     """The run's problem, or the :class:`~hugsim.outcome.Outcome` of an invalid parameter
     set: one that breaks a physical rule the nominal vehicle keeps, that the model cannot
@@ -111,7 +105,7 @@ def prepare(job: Job, changes: Mapping[str, float], x0: np.ndarray) -> Problem |
         model = job.problem.model.with_vehicle(vehicle)
         return dataclasses.replace(job.problem, model=model, x0=x0)
     except Exception as exc:  # noqa: BLE001 - one run's values must not end the ensemble
-        return Outcome.invalid(_failure_text(exc))
+        return Outcome.invalid(failure_text(exc))
 
 
 @dataclass
@@ -129,7 +123,8 @@ class Record:
     trajectory: np.ndarray | None = None
 
     @classmethod
-    def invalid(cls, job: Job, n_states: int, outcome: Outcome) -> Record:
+    def empty(cls, job: Job, n_states: int, outcome: Outcome) -> Record:
+        """The record of a run that produced no states (invalid, failed)."""
         return cls(outcome, math.nan, np.full(n_states, math.nan),
                    np.full(_batch.N_METRICS, math.nan),
                    trajectory=np.full((job.n_grid, n_states), math.nan) if job.store else None)
@@ -163,11 +158,15 @@ def _record_from_result(res, job: Job) -> Record:
 
 
 def run_one(job: Job, changes: Mapping[str, float], x0: np.ndarray) -> Record:
-    """One run of the ensemble (serial, processes and dask executors)."""
+    """One run of the ensemble (serial, processes and dask executors). Never raises for
+    one run's sake: an error in its solve is recorded as the run's failure."""
     problem = prepare(job, changes, x0)
     if isinstance(problem, Outcome):
-        return Record.invalid(job, x0.size, problem)
-    return _record_from_result(solve(problem, job.solver), job)
+        return Record.empty(job, x0.size, problem)
+    try:
+        return _record_from_result(solve(problem, job.solver), job)
+    except Exception as exc:  # noqa: BLE001 - one run's failure must not end the ensemble
+        return Record.empty(job, x0.size, Outcome.failed(failure_text(exc)))
 
 
 def run_chunk(job: Job, chunk: list) -> list:
@@ -211,6 +210,7 @@ class Collector:
         self.nrejected = np.zeros(n_runs, dtype=np.int64)
         self.n_samples = np.zeros(n_runs, dtype=np.int64)
         self.trajectory = np.full((n_runs, n_grid, n_states), math.nan) if store else None
+        self.worker_deaths: list[str] = []  # what the processes executor saw die
 
     def put(self, r: int, rec: Record) -> None:
         self.outcome[r] = rec.outcome
@@ -260,13 +260,15 @@ def dataset(col: Collector, *, vehicle, kind, runs, state_names, state_units, gr
         if units:
             a["units"] = units
         coords[path] = ("run", values, a)
-    status = np.array([o.status for o in col.outcome], dtype=object)
+    outcomes = [o if o is not None else Outcome.not_run() for o in col.outcome]
+    finished = np.array([o.reason is not StopReason.INTERRUPTED for o in outcomes])
+    status = np.array([o.status for o in outcomes], dtype=object)
     data: dict[str, Any] = {
         "status": ("run", status, {
             "long_name": "run status", "flag_values": " ".join(RUN_STATUSES)}),
-        "reason": ("run", np.array([o.reason.value for o in col.outcome], dtype=object),
+        "reason": ("run", np.array([o.reason.value for o in outcomes], dtype=object),
                    {"long_name": "why the run stopped", "flag_values": " ".join(REASONS)}),
-        "message": ("run", np.array([o.message for o in col.outcome], dtype=object),
+        "message": ("run", np.array([o.message for o in outcomes], dtype=object),
                     {"long_name": "what happened"}),
         "t_final": ("run", col.t_final, {"units": "s", "long_name": "time where the "
                                          "integration stopped (last valid state)"}),
@@ -299,6 +301,11 @@ def dataset(col: Collector, *, vehicle, kind, runs, state_names, state_units, gr
         "n_runs": n_runs,
         "varied_parameters": ", ".join(varied),
         "status_counts_json": json.dumps(counts),
+        # 0 when Ctrl-C stopped the ensemble (EnsembleInterrupted): the runs it halted or
+        # never started have reason "interrupted"
+        "complete": int(finished.all()),
+        "n_finished": int(finished.sum()),
+        "worker_deaths_json": json.dumps(col.worker_deaths),
         "vehicle_parameters_json": json.dumps(jsonable(vehicle.to_dict())),
         **attrs,
     }

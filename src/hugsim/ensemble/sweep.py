@@ -12,7 +12,7 @@ from ..errors import MissingFileError
 from ..files import read_toml
 from ..model import MODEL_KINDS
 from ..outputs import result_file
-from .common import EXECUTORS, SweepConfigError
+from .common import EXECUTORS, EnsembleInterrupted, SweepConfigError
 from .runner import simulate_many
 from .runs import ENSEMBLE_OUTPUT
 from .sampling import grid, sample
@@ -212,9 +212,16 @@ def sweep_from_config(path: str | Path):
         raise
     except ValueError as exc:
         raise SweepConfigError(f"{where}: {exc}") from None
-    ds.attrs.update(sweep_config=str(path), scenario=scenario.name if scenario else "none",
-                    seed="none" if seed is None else int(seed))
+    except EnsembleInterrupted as exc:
+        exc.dataset.attrs.update(_config_attrs(path, scenario, seed))
+        raise
+    ds.attrs.update(_config_attrs(path, scenario, seed))
     return ds
+
+
+def _config_attrs(path, scenario, seed) -> dict:
+    return dict(sweep_config=str(path), scenario=scenario.name if scenario else "none",
+                seed="none" if seed is None else int(seed))
 
 
 def _summary_text(ds, output_path) -> str:
@@ -226,12 +233,24 @@ def _summary_text(ds, output_path) -> str:
     for path in filter(None, ds.attrs["varied_parameters"].split(", ")):
         values = ds[path].values
         lines.append(f"varied {path}: {np.nanmin(values):.6g} .. {np.nanmax(values):.6g}")
+    # the metrics of the runs that ended as asked: a diverged or stopped run's metrics
+    # cover only its samples up to the stop
+    whole = np.isin(ds["status"].values, ("completed", "event"))
     for name in ("max_surge_speed", "max_depth", "horizontal_distance"):
-        values = ds[name].values
+        values = ds[name].values[whole]
         values = values[np.isfinite(values)]
         if values.size:
-            lines.append(f"{name} [{ds[name].attrs['units']}]: min {values.min():.6g}, median "
-                         f"{np.median(values):.6g}, max {values.max():.6g}")
+            lines.append(f"{name} [{ds[name].attrs['units']}] of the {values.size} completed "
+                         f"runs: min {values.min():.6g}, median {np.median(values):.6g}, "
+                         f"max {values.max():.6g}")
+    failures = [m for m, s in zip(ds["message"].values, ds["status"].values, strict=True)
+                if s in ("invalid", "failed")]
+    if failures:
+        lines.append(f"first of {len(failures)} invalid or failed: {failures[0]}")
+    deaths = json.loads(ds.attrs.get("worker_deaths_json", "[]"))
+    if deaths:
+        lines.append(f"worker processes died {len(deaths)} time(s) ({'; '.join(deaths)}); "
+                     "the runs they held were run again")
     lines.append(f"wrote {output_path}")
     return "\n".join(lines)
 
@@ -256,11 +275,25 @@ def run_sweep_cli(config_path: str | Path, output_path: str | Path) -> str:
         main metrics, and the file written.
     """
     output_path = Path(output_path)
-    with result_file(output_path, recognise=is_ensemble_file,
-                     what="ensemble netCDF file") as staged:
-        ds = sweep_from_config(config_path)
-        ds.to_netcdf(staged, engine="h5netcdf")
+    try:
+        with result_file(output_path, recognise=is_ensemble_file,
+                         what="ensemble netCDF file") as staged:
+            ds = sweep_from_config(config_path)
+            ds.to_netcdf(staged, engine="h5netcdf")
+    except EnsembleInterrupted as exc:  # keep what finished, beside the output
+        partial = incomplete_path(output_path)
+        with result_file(partial, recognise=is_ensemble_file,
+                         what="ensemble netCDF file") as staged:
+            exc.dataset.to_netcdf(staged, engine="h5netcdf")
+        exc.written = partial
+        raise
     return _summary_text(ds, output_path)
+
+
+def incomplete_path(output_path: Path) -> Path:
+    """Where an interrupted sweep writes the runs it finished: ``NAME.incomplete.nc``
+    beside ``NAME.nc``, so that a complete earlier result at ``NAME.nc`` is kept."""
+    return output_path.with_name(f"{output_path.stem}.incomplete{output_path.suffix}")
 
 
 def is_ensemble_file(path: Path) -> bool:
