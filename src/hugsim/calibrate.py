@@ -31,6 +31,7 @@ import numpy as np
 from scipy.optimize import differential_evolution, least_squares
 
 from ._version import __version__
+from .checks import shown, typed
 from .ensemble import nominal_value, resolve_path, vary_vehicle
 from .errors import UserError, failure_text
 from .files import read_toml
@@ -451,6 +452,14 @@ def calibrate(base: Vehicle, free: Sequence[FreeParameter], targets: Sequence[Ta
                              failures=failures)
 
 
+def _check(where: str, key: str, value, kind: str):
+    return typed(where, key, value, kind, CalibrationError)
+
+
+_HEAD_KEYS = {"name": "str", "description": "str", "vehicle": "str", "method": "str",
+              "seed": "int", "rtol": "num", "atol": "num", "max_nfev": "int"}
+
+
 def load_config(path: str | Path):
     """(base vehicle, free parameters, targets, options) from a calibration TOML file."""
     path = Path(path)
@@ -459,34 +468,47 @@ def load_config(path: str | Path):
         if key not in ("calibration", "free", "target"):
             raise CalibrationError(f"{path}: unknown section [{key}] (allowed: calibration, "
                                    "free, target)")
-    head = data.get("calibration", {})
-    allowed = {"name", "description", "vehicle", "method", "seed", "rtol", "atol", "max_nfev"}
-    for key in head:
-        if key not in allowed:
+    head = _check(str(path), "[calibration]", data.get("calibration", {}), "table")
+    for key, value in head.items():
+        if key not in _HEAD_KEYS:
             raise CalibrationError(f"{path}: unknown field calibration.{key} (allowed: "
-                                   f"{', '.join(sorted(allowed))})")
+                                   f"{', '.join(sorted(_HEAD_KEYS))})")
+        _check(str(path), f"calibration.{key}", value, _HEAD_KEYS[key])
+    for key in ("rtol", "atol", "max_nfev"):
+        if key in head and not head[key] > 0:
+            raise CalibrationError(f"{path}: calibration.{key} = {head[key]} must be > 0")
     base = load_vehicle(_beside(head.get("vehicle", "hug-consistent"), path))
     free = []
-    for fpath, spec in data.get("free", {}).items():
+    for fpath, spec in _check(str(path), "[free]", data.get("free", {}), "table").items():
+        where = f"{path}: free.{fpath!r}"
+        _check(str(path), f"free.{fpath!r}", spec, "table")
         unknown = set(spec) - {"lower", "upper", "initial", "reason"}
         if unknown or "lower" not in spec or "upper" not in spec:
-            raise CalibrationError(f"{path}: free.{fpath!r} needs lower and upper (and may have "
-                                   f"initial, reason); got {sorted(spec)}")
-        free.append(FreeParameter(fpath, float(spec["lower"]), float(spec["upper"]),
-                                  spec.get("initial"), spec.get("reason", "")))
+            raise CalibrationError(f"{where} needs lower and upper (and may have initial, "
+                                   f"reason); got {sorted(spec)}")
+        values = {k: _check(where, k, spec[k], "str" if k == "reason" else "num")
+                  for k in spec}
+        free.append(FreeParameter(fpath, values["lower"], values["upper"],
+                                  values.get("initial"), values.get("reason", "")))
+    target_list = data.get("target", [])
+    if not isinstance(target_list, list) or not all(isinstance(t, dict) for t in target_list):
+        raise CalibrationError(f"{path}: target must be [[target]] tables, got "
+                               f"{shown(target_list)}")
     scenarios: dict[str, Scenario] = {}
     targets = []
-    for i, spec in enumerate(data.get("target", [])):
+    for i, spec in enumerate(target_list):
         where = f"{path}: target {i + 1}"
         spec = dict(spec)
-        name = spec.pop("scenario", None)
-        if name is None:
-            raise CalibrationError(f"{where}: needs scenario")
+        if "scenario" not in spec:
+            raise CalibrationError(f"{where}: needs scenario, the scenario file or preset "
+                                   "it is measured on")
+        name = _check(where, "scenario", spec.pop("scenario"), "str")
         scenario = scenarios.setdefault(name, load_scenario(_beside(name, path)))
-        claim = spec.pop("claim", "")
+        claim = _check(where, "claim", spec.pop("claim", ""), "str")
         if "series" in spec:
-            targets.append(Target(scenario, series=_read_series(_beside(spec["series"], path),
-                                                                spec, where), claim=claim))
+            series = _check(where, "series", spec["series"], "str")
+            targets.append(Target(scenario, series=_read_series(_beside(series, path), spec,
+                                                                where), claim=claim))
             continue
         metric = spec.pop("metric", None)
         deg = "value_deg" in spec
@@ -494,9 +516,22 @@ def load_config(path: str | Path):
         sigma = spec.pop("sigma_deg" if "sigma_deg" in spec else "sigma", None)
         if metric is None or value is None or sigma is None:
             raise CalibrationError(f"{where}: needs metric, value (or value_deg) and sigma")
+        _check(where, "metric", metric, "str")
+        value = _check(where, "value", value, "num")
+        sigma = _check(where, "sigma", sigma, "num")
+        if not sigma > 0:
+            raise CalibrationError(f"{where}: sigma = {sigma} must be > 0")
         if deg:
             value, sigma = math.radians(value), math.radians(sigma)
-        targets.append(Target(scenario, metric, float(value), float(sigma), spec, claim=claim))
+        for key, option in spec.items():  # the metric's options: a state, a window, numbers
+            if key == "window_s":
+                if not (isinstance(option, list) and len(option) == 2):
+                    raise CalibrationError(f"{where}: window_s = {shown(option)} must be "
+                                           "[start, end] in s")
+                spec[key] = [_check(where, "window_s", t, "num") for t in option]
+            else:
+                _check(where, key, option, "str" if key == "state" else "num")
+        targets.append(Target(scenario, metric, value, sigma, spec, claim=claim))
     options = {k: head[k] for k in ("method", "seed", "rtol", "atol", "max_nfev") if k in head}
     if "name" in head:
         options["name"] = check_preset_name(head["name"], f"{path}: calibration.name")
@@ -518,12 +553,26 @@ def _read_series(path: str, spec: Mapping, where: str) -> dict:
     sigma = spec.get("sigma")
     if not states or sigma is None:
         raise CalibrationError(f"{where}: a series target needs states = [...] and sigma")
-    with open(path, newline="") as fh:
-        rows = list(csv.DictReader(fh))
+    if not isinstance(states, list) or not all(isinstance(n, str) for n in states):
+        raise CalibrationError(f"{where}: states = {shown(states)} must be a list of names")
+    if isinstance(sigma, Mapping):
+        for name, s in sigma.items():
+            _check(where, f"sigma.{name}", s, "num")
+    else:
+        _check(where, "sigma", sigma, "num")
+    try:
+        with open(path, newline="") as fh:
+            rows = list(csv.DictReader(fh))
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise CalibrationError(f"{where}: cannot read the series {path}: {exc}") from None
     if not rows:
         raise CalibrationError(f"{where}: {path} has no rows")
     time_key = "t" if "t" in rows[0] else "time [s]"
-    t = np.array([float(r[time_key]) for r in rows])
+    try:
+        t = np.array([float(r[time_key]) for r in rows])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise CalibrationError(f"{where}: {path}: no time column 't' or 'time [s]' with a "
+                               f"number in every row ({exc})") from None
     out = {}
     for name in states:
         if name not in STATE_NAMES_6DOF:
@@ -532,8 +581,14 @@ def _read_series(path: str, spec: Mapping, where: str) -> dict:
         column = next((k for k in rows[0] if k == name or k.startswith(f"{name} [")), None)
         if column is None:
             raise CalibrationError(f"{where}: {path} has no column for state {name!r}")
-        s = sigma[name] if isinstance(sigma, Mapping) else sigma
-        out[name] = (np.array([float(r[column]) for r in rows]), float(s))
+        s = sigma.get(name) if isinstance(sigma, Mapping) else sigma
+        if s is None:
+            raise CalibrationError(f"{where}: sigma has no value for state {name!r}")
+        try:
+            values = np.array([float(r[column]) for r in rows])
+        except (TypeError, ValueError) as exc:
+            raise CalibrationError(f"{where}: {path}: column {column!r}: {exc}") from None
+        out[name] = (values, float(s))
     return {"t": t, "states": out}
 
 

@@ -37,4 +37,20 @@ def shown(value, width: int = 60) -> str:
     return text if len(text) <= width else text[:width - 3] + "..."
 
 
-__all__ = ["NAME_MAX", "finite_float", "is_finite_number", "shown", "too_long_name"]
+_KINDS = {"str": "a string", "bool": "true or false", "int": "a whole number",
+          "num": "a finite number", "table": "a table"}
+
+
+def typed(where: str, key: str, value, kind: str, error: type[Exception]):
+    """``value`` if it is of ``kind`` (``"str"``, ``"bool"``, ``"int"``, ``"num"``: a
+    finite number, returned as a float, ``"table"``); else raise ``error`` naming
+    ``where``, ``key`` and the value."""
+    ok = {"str": isinstance(value, str), "bool": isinstance(value, bool),
+          "int": isinstance(value, int) and not isinstance(value, bool),
+          "num": is_finite_number(value), "table": isinstance(value, dict)}[kind]
+    if not ok:
+        raise error(f"{where}: {key} = {shown(value)} must be {_KINDS[kind]}")
+    return float(value) if kind == "num" else value
+
+
+__all__ = ["NAME_MAX", "finite_float", "is_finite_number", "shown", "too_long_name", "typed"]

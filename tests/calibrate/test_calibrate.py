@@ -636,10 +636,29 @@ def test_metric_target_with_unknown_state_in_config(tmp_path):
     (FREE_TOML + '[[target]]\nscenario = "level.toml"\nmetric = "max_surge_speed"\n'
      'value = 0.75\n', "needs metric, value"),
     (FREE_TOML + "[[target\n", "not valid TOML"),
+    # wrong types name the field instead of raising deep inside the fit
+    (f'[free]\n"{THRUST_PATH}" = 5.0\n' + METRIC_TOML, "must be a table"),
+    (f'[free."{THRUST_PATH}"]\nlower = "3"\nupper = 10.0\n' + METRIC_TOML,
+     "lower = '3' must be a finite number"),
+    (FREE_TOML + METRIC_TOML.replace("[[target]]", "[target]"), r"must be \[\[target\]\]"),
+    (FREE_TOML + METRIC_TOML.replace("0.01", '"0.01"'), "sigma = '0.01' must be a finite"),
+    (FREE_TOML + METRIC_TOML.replace("0.01", "0.0"), "sigma"),
+    ("[calibration]\nmax_nfev = -3\n" + FREE_TOML + METRIC_TOML, "max_nfev = -3 must be > 0"),
+    (FREE_TOML + '[[target]]\nscenario = "level.toml"\nmetric = "mean_state"\nstate = "u"\n'
+     'window_s = [0.0]\nvalue = 1.0\nsigma = 0.1\n', r"window_s = \[0.0\] must be \[start, end\]"),
 ])
 def test_bad_config(tmp_path, text, match):
     with pytest.raises(CalibrationError, match=match):
         load_config(_config(tmp_path, text))
+
+
+def test_cli_reports_a_scalar_free_entry_as_bad_input(tmp_path, cli):
+    """The reliability issue's example: a scalar in [free] ended in a traceback (exit 3)."""
+    path = _config(tmp_path, f'[free]\n"{THRUST_PATH}" = 5.0\n' + METRIC_TOML)
+    code, _, err = cli("calibrate", path)
+    assert code == 2
+    assert f"free.'{THRUST_PATH}' = 5.0 must be a table" in err
+    assert "Traceback" not in err
 
 
 @pytest.mark.parametrize("sigma", [0.0, -0.01])

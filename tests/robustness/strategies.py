@@ -996,4 +996,7 @@ def known_cases() -> list[Case]:
         explicit_case("sweep", "scenario-grid-random",
                       _set(("inputs", "elevator_deg", "values", 0), dt.date(1979, 5, 27), "date")),
         explicit_case("sweep", "scenario-grid-random", _set(("inputs", "thrust"), BIG, "int-400")),
+        # found by CI (a seed that no netCDF attribute can hold)
+        explicit_case("sweep", "vehicle-6dof-distributions",
+                      _set(("sweep", "seed"), 2**64, "int-2^64")),
     ]

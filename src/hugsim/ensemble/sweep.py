@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..checks import shown, typed
 from ..errors import MissingFileError
 from ..files import read_toml
 from ..model import MODEL_KINDS
@@ -28,17 +29,6 @@ _SWEEP_KEYS = {
 }
 _OUTPUT_KEYS = {"dt_s": "num", "trajectories": "bool"}
 _CONFIG_SECTIONS = ("sweep", "grid", "random", "inputs", "output")
-
-
-def _typed(where: str, key: str, value, kind: str):
-    ok = {"str": isinstance(value, str), "bool": isinstance(value, bool),
-          "int": isinstance(value, int) and not isinstance(value, bool),
-          "num": isinstance(value, (int, float)) and not isinstance(value, bool)}[kind]
-    if not ok:
-        text = {"str": "a string", "bool": "true or false", "int": "a whole number",
-                "num": "a number"}[kind]
-        raise SweepConfigError(f"{where}: {key} = {value!r} must be {text}")
-    return value
 
 
 def _resolve_file(name: str, base: Path) -> str:
@@ -126,13 +116,13 @@ def sweep_from_config(path: str | Path):
         if key not in _SWEEP_KEYS:
             raise SweepConfigError(f"{where}: unknown field sweep.{key} (allowed: "
                                    f"{', '.join(_SWEEP_KEYS)})")
-        _typed(where, f"sweep.{key}", value, _SWEEP_KEYS[key])
+        typed(where, f"sweep.{key}", value, _SWEEP_KEYS[key], SweepConfigError)
     output = data.get("output", {})
     for key, value in output.items():
         if key not in _OUTPUT_KEYS:
             raise SweepConfigError(f"{where}: unknown field output.{key} (allowed: "
                                    f"{', '.join(_OUTPUT_KEYS)})")
-        _typed(where, f"output.{key}", value, _OUTPUT_KEYS[key])
+        typed(where, f"output.{key}", value, _OUTPUT_KEYS[key], SweepConfigError)
     base = path.parent
     scenario = None
     if "scenario" in sweep:
@@ -194,6 +184,10 @@ def sweep_from_config(path: str | Path):
     if random_table and n is None:
         raise SweepConfigError(f"{where}: [random] needs sweep.runs, the number of samples")
     seed = sweep.get("seed")
+    if seed is not None and not 0 <= seed < 2**63:
+        # Stored as a 64-bit netCDF attribute so the file says how to redraw its runs.
+        raise SweepConfigError(f"{where}: sweep.seed = {shown(seed)} must be a whole number "
+                               "from 0 to 2**63 - 1")
     try:
         if grid_table and not random_table and n is not None:
             raise SweepConfigError(f"{where}: sweep.runs applies to [random]; with only "
