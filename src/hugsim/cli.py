@@ -113,6 +113,11 @@ def _parser() -> argparse.ArgumentParser:
                      help="a constant ocean current (north, east, down) [m/s]: the vehicle "
                           "moves with the water, u, v, w are through the water (default: "
                           "the scenario's current_ms, else still water)")
+    run.add_argument("--environment", metavar="FILE_OR_NAME",
+                     help="the sea to run in instead of the scenario's: an environment file "
+                          "(a water column and/or a current table over depth and time) or a "
+                          "built-in one (subtropical-summer, subtropical-summer-sheared, "
+                          "north-sea-summer); see docs/environment.md")
     run.add_argument("-o", "--output-dir", type=Path, metavar="DIR",
                      help="directory to write (default results/<scenario>[_<vehicle>]); an "
                           "existing one is replaced only if it is an unchanged hugsim result")
@@ -230,6 +235,12 @@ def _parser() -> argparse.ArgumentParser:
     mis.add_argument("--current", type=_current_arg, metavar="N,E,D",
                      help="a constant ocean current (north, east, down) [m/s] instead of the "
                           "mission file's current_ms")
+    mis.add_argument("--environment", metavar="FILE_OR_NAME",
+                     help="the sea instead of the mission file's environment: an environment "
+                          "file or a built-in one (see hugsim run --help, docs/environment.md)")
+    mis.add_argument("--ballast-depth", type=_positive_arg, metavar="M",
+                     help="ballast the vehicle neutral at this depth [m] in the environment's "
+                          "water instead of the mission file's ballast_depth_m")
     mis.add_argument("--list", action="store_true",
                      help="list the built-in missions and exit")
     mis.add_argument("--allow-unphysical", action="store_true",
@@ -272,6 +283,14 @@ def _positive_arg(text: str) -> float:
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"{text!r} is not a finite number > 0")
     return value
+
+
+def _environment_arg(text: str | None) -> str | None:
+    """An environment argument: a file path made absolute (the mission file's folder does
+    not apply to it), a built-in name as it is."""
+    if text is None or not text.endswith(".toml"):
+        return text
+    return str(Path(text).resolve())
 
 
 def _current_arg(text: str) -> tuple[float, float, float]:
@@ -381,7 +400,8 @@ def _run(args) -> int:
                                   duration_s=args.duration,
                                   allow_unphysical=args.allow_unphysical, signs=args.signs,
                                   backend=args.backend, actuators=args.actuators,
-                                  free_surface=args.free_surface, current_ms=args.current)
+                                  free_surface=args.free_surface, current_ms=args.current,
+                                  environment=args.environment)
         opts = result.scenario.output
         result.write_files(staged, netcdf=opts.netcdf, csv=opts.csv,
                            figures=opts.figures and not args.no_figures)
@@ -421,8 +441,11 @@ def _mission_command(args) -> int:
         raise UserError("mission: give FILE_OR_NAME (a built-in mission, see hugsim mission "
                          "--list, or a mission .toml file)")
     mission = load_mission(args.mission)
-    if args.current is not None:
-        mission = dataclasses.replace(mission, current_ms=args.current)
+    changes = {k: v for k, v in (("current_ms", args.current),
+                                 ("environment", _environment_arg(args.environment)),
+                                 ("ballast_depth_m", args.ballast_depth)) if v is not None}
+    if changes:
+        mission = dataclasses.replace(mission, **changes)
         check_mission(mission)
     out = args.output_dir if args.output_dir is not None else Path("results") / mission.name
     with result_directory(out, kind="mission") as staged:

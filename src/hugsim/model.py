@@ -7,6 +7,7 @@ compiled right-hand side (:mod:`hugsim.core.rhs`).
 
 from __future__ import annotations
 
+import dataclasses
 from functools import cache
 
 import numpy as np
@@ -14,7 +15,10 @@ import numpy as np
 from .checks import finite_float, shown
 from .core import layout as L
 from .core.actuator_dynamics import pump_power_rate_limit
+from .core.environment import hull_volume, water_at
 from .core.rhs import KIND_6DOF, KIND_LONGITUDINAL, STATUS_SINGULAR, model_rhs, surfacing_depth
+from .environment import UNIFORM, Environment, load_environment
+from .environment.current import MAX_CURRENT_MS
 from .errors import UserError
 from .params.schema import file_fields, sections, value_at
 from .params.vehicle import ADDED_MASS_NAMES, Vehicle
@@ -46,8 +50,6 @@ ACTUATOR_STATE_UNITS = tuple(INPUT_UNITS[i] for i in L.ACTUATED_INPUTS)
 _SIGN = {"fossen": 1.0, "eq13-printed": -1.0}
 
 
-# The strongest ocean currents (the Gulf Stream, tidal races) run at about 2.5-5 m/s.
-MAX_CURRENT_MS = 10.0
 
 
 def check_current(current_ms, kind: str) -> tuple[float, float, float]:
@@ -150,6 +152,23 @@ def pack_actuators(vehicle: Vehicle, limits: dict[str, tuple[float, float]],
     p[L.P_P_ATM] = vehicle.energy.atmospheric_pressure_Pa
 
 
+def ballasted(vehicle: Vehicle, environment: Environment | None, depth_m: float, *,
+              gravity_ms2: float | None = None) -> Vehicle:
+    """``vehicle`` ballasted for a deployment: its mass set so that it is neutrally
+    buoyant at ``depth_m`` in ``environment``'s water with the buoyancy engine at its
+    neutral setting (m = rho(z) V(z), the hull's compressibility and thermal expansion
+    included), as a pilot ballasts a glider for the water it will fly in. The ballast is
+    taken to sit at the CG: the CG and the inertia are left as they are (the change is
+    a few percent of the mass)."""
+    model = GliderModel(vehicle, environment=environment, gravity_ms2=gravity_ms2)
+    rho, temperature, pressure = water_at(float(depth_m), model.water, model.params)
+    mass = float(rho * hull_volume(pressure, temperature, model.params))
+    return dataclasses.replace(
+        vehicle, rigid_body=dataclasses.replace(vehicle.rigid_body, mass_kg=mass),
+        description=f"{vehicle.description} (ballasted to {mass:.3f} kg: neutral at "
+                    f"{depth_m:g} m, {rho:.2f} kg/m^3)")
+
+
 def longitudinal_obstacles(vehicle: Vehicle) -> list[str]:
     """Why the vertical plane is not invariant for ``vehicle`` (empty if it is).
 
@@ -201,13 +220,33 @@ class GliderModel:
         hydrodynamics, fins and speed autopilots see) and the positions move with the
         water: eta_dot = J(eta) nu + [current; 0] (exact for a constant, irrotational
         current; ``core.rhs``). The longitudinal model takes no east component.
+    environment
+        The sea (:class:`hugsim.environment.Environment`, a file, a built-in name or a
+        table; default: the vehicle's uniform water and the constant ``current_ms``): a
+        water column whose in-situ density, pressure and temperature set the buoyancy
+        at the vehicle's depth (with the hull's compressibility and thermal expansion),
+        and a current table over time and depth, which replaces ``current_ms``.
+    gravity_ms2
+        The gravitational acceleration [m/s^2] instead of the vehicle's (a run placed at
+        a latitude takes gsw's, :meth:`hugsim.environment.Place.gravity_ms2`).
     """
 
     def __init__(self, vehicle: Vehicle, kind: str = "6dof", *, actuators: bool = False,
-                 free_surface: bool = False, current_ms=(0.0, 0.0, 0.0)):
+                 free_surface: bool = False, current_ms=(0.0, 0.0, 0.0),
+                 environment: Environment | None = None, gravity_ms2: float | None = None):
         if kind not in MODEL_KINDS:
             raise UserError(f"model = {kind!r} is not one of {', '.join(MODEL_KINDS)}")
         current = check_current(current_ms, kind)
+        environment = UNIFORM if environment is None else load_environment(environment)
+        if environment.current is not None:
+            if any(current):
+                raise UserError(f"current_ms = {list(current)} and a current table: give "
+                                "one of them (a table with one depth is a uniform current)")
+            if kind == "longitudinal" and not environment.current.east_free:
+                raise UserError("the longitudinal model moves in the north-down plane: its "
+                                "current table must have no east component")
+        if gravity_ms2 is not None and not (finite_float(gravity_ms2) or 0.0) > 0.0:
+            raise UserError(f"gravity_ms2 = {shown(gravity_ms2)} must be a number > 0")
         if kind == "longitudinal":
             obstacles = longitudinal_obstacles(vehicle)
             if obstacles:
@@ -218,6 +257,11 @@ class GliderModel:
         self.actuators = bool(actuators)
         self.free_surface = bool(free_surface)
         self.params = pack_parameters(vehicle)
+        self.environment = environment
+        self.water = environment.pack()  # the kernels' tables, packed once
+        self.gravity_ms2 = vehicle.environment.gravity_ms2 if gravity_ms2 is None \
+            else float(gravity_ms2)
+        self.params[L.P_G] = self.gravity_ms2
         if free_surface:
             self.params[L.P_SURFACE_HEIGHT] = vehicle.diameter_m
         self.current_ms = current
@@ -241,10 +285,13 @@ class GliderModel:
         self.params.flags.writeable = False
 
     def with_vehicle(self, vehicle: Vehicle) -> GliderModel:
-        """The same model (kind, actuator dynamics, free surface, current) of another
-        vehicle."""
+        """The same model (kind, actuator dynamics, free surface, current, environment)
+        of another vehicle."""
+        gravity = None if self.gravity_ms2 == self.vehicle.environment.gravity_ms2 \
+            else self.gravity_ms2
         return GliderModel(vehicle, self.kind, actuators=self.actuators,
-                           free_surface=self.free_surface, current_ms=self.current_ms)
+                           free_surface=self.free_surface, current_ms=self.current_ms,
+                           environment=self.environment, gravity_ms2=gravity)
 
     @property
     def n_states(self) -> int:
@@ -262,16 +309,36 @@ class GliderModel:
         return float(surfacing_depth(self.params))
 
     def dynamics(self, t: float, x, u) -> np.ndarray:
-        """dx/dt = f(x, u) (time-invariant; ``t`` is accepted for ODE-solver signatures)."""
+        """dx/dt = f(t, x, u) (time-invariant unless a current table varies in time)."""
         x = np.ascontiguousarray(x, dtype=float)
         u = np.ascontiguousarray(u, dtype=float)
         if x.shape != (self.n_states,) or u.shape != (self.n_inputs,):
             raise UserError(f"dynamics needs x of shape ({self.n_states},) and u of shape "
                              f"({self.n_inputs},), got {x.shape} and {u.shape}")
         dx = np.empty(self.n_states)
-        if model_rhs(self.kernel_kind, x, u, self.params, self.work, dx) == STATUS_SINGULAR:
+        if model_rhs(self.kernel_kind, float(t), x, u, self.params, self.water, self.work,
+                     dx) == STATUS_SINGULAR:
             raise FloatingPointError("mass matrix M_RB + M_A is singular")
         return dx
+
+    def current_at(self, t_s: float, depth_m: float) -> tuple[float, float, float]:
+        """The current (north, east, down) [m/s] at time t and depth z: the environment's
+        current table, or the constant ``current_ms``."""
+        table = self.environment.current
+        return self.current_ms if table is None else tuple(table.at(t_s, depth_m))
+
+    def density_at(self, depth_m: float) -> float:
+        """In-situ water density [kg/m^3] at ``depth_m``, as the kernels see it."""
+        return float(water_at(float(depth_m), self.water, self.params)[0])
+
+    def net_buoyancy_N(self, depth_m: float, buoyancy_change_N: float = 0.0) -> float:
+        """Buoyancy minus weight [N] of the submerged vehicle at ``depth_m`` with the
+        buoyancy engine at ``buoyancy_change_N``: rho(z) g V(z) + Delta_B - m g, with the
+        hull's compressibility and thermal expansion (positive: it rises)."""
+        rho, temperature, pressure = water_at(float(depth_m), self.water, self.params)
+        volume = hull_volume(pressure, temperature, self.params)
+        g = self.params[L.P_G]
+        return float(rho * g * volume + buoyancy_change_N - self.params[L.P_MASS] * g)
 
     def actuator_dynamics(self) -> dict[str, tuple[float, float]]:
         """(lag time constant [s], rate limit [SI unit / s]) of each actuated input
@@ -317,4 +384,6 @@ class GliderModel:
                          if getattr(self, k))
         if any(self.current_ms):
             extras += f", current_ms={self.current_ms}"
+        if self.environment is not UNIFORM:
+            extras += f", environment={self.environment.summary()!r}"
         return f"GliderModel({self.vehicle.name!r}, kind={self.kind!r}{extras})"

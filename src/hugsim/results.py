@@ -18,6 +18,7 @@ import numpy as np
 
 from ._version import __version__
 from .core.kinematics import ned_velocities
+from .environment import Place
 from .model import (
     ACTUATED_INPUT_NAMES,
     INPUT_LONG_NAMES,
@@ -83,6 +84,7 @@ class SimResult:
     event_times: dict = field(default_factory=dict)
     scenario: Any = None
     extra_variables: dict = field(default_factory=dict)
+    place: Place | None = None
 
     @property
     def status(self) -> str:
@@ -212,6 +214,35 @@ class SimResult:
             "horizontal_distance": np.concatenate([[0.0], np.cumsum(steps)])[:len(s)],
         }
 
+    def sea_variables(self) -> dict[str, tuple[np.ndarray, dict]]:
+        """The variables that place the run in the sea, {name: (values, attrs)}: the
+        absolute time ``time_utc`` (a run with a start time), ``latitude`` and
+        ``longitude`` of the NED track and the sea ``pressure`` [dbar] from gsw (a run
+        with a start position), and the in-situ ``sea_water_density`` at the vehicle (a
+        run in a water column)."""
+        import gsw
+
+        place, s, out = self.place or Place(), self.states_6dof(), {}
+        if place.dated:
+            out["time_utc"] = (place.epoch_seconds(self.t), {
+                "units": "seconds since 1970-01-01T00:00:00Z", "calendar": "standard",
+                "standard_name": "time", "long_name": "time (UTC)"})
+        if place.located:
+            lat, lon = place.geodetic(s[:, _X], s[:, _Y])
+            out["latitude"] = (lat, {"units": "degrees_north", "standard_name": "latitude",
+                                     "long_name": "latitude of the NED track (WGS84)"})
+            out["longitude"] = (lon, {"units": "degrees_east", "standard_name": "longitude",
+                                      "long_name": "longitude of the NED track (WGS84)"})
+            out["pressure"] = (gsw.p_from_z(-s[:, _Z], lat), {
+                "units": "dbar", "standard_name": "sea_water_pressure",
+                "long_name": "sea pressure at the vehicle (TEOS-10 gsw.p_from_z)"})
+        if self.model.environment.water is not None:
+            out["sea_water_density"] = (
+                np.array([self.model.density_at(z) for z in s[:, _Z]]),
+                {"units": "kg m-3", "standard_name": "sea_water_density",
+                 "long_name": "in-situ density of the water at the vehicle"})
+        return out
+
     def summary(self) -> dict:
         """Headline metrics of the run as a JSON-ready dictionary."""
         out = self.outputs()
@@ -230,6 +261,8 @@ class SimResult:
             "actuators": self.model.actuators,
             "free_surface": self.model.free_surface,
             "current_ms": list(self.model.current_ms),
+            "environment": self.model.environment.summary(),
+            **(self.place.to_attrs() if self.place else {}),
             "status": self.status,
             "message": self.message,
             "valid": self.valid,
@@ -274,6 +307,7 @@ class SimResult:
             if name == "depth":
                 attrs.update(standard_name="depth", positive="down")
             data[name] = (values, attrs)
+        data.update(self.sea_variables())
         data.update(self.extra_variables)
         time_attrs = {"units": "s", "long_name": "time since the start of the run",
                       "standard_name": "time", "axis": "T"}
@@ -287,6 +321,9 @@ class SimResult:
             "actuator_dynamics": int(self.model.actuators),
             "free_surface": int(self.model.free_surface),
             "current_ms": json.dumps(list(self.model.current_ms)),
+            "environment": self.model.environment.summary(),
+            "gravity_ms2": self.model.gravity_ms2,
+            **(self.place.to_attrs() if self.place else {}),
             "status": self.status,
             "status_message": self.message,
             "valid_result": int(self.valid),
@@ -336,7 +373,7 @@ class SimResult:
         columns += [(f"input_{n} [{u}]", self.inputs[:, k]) for k, (n, u) in enumerate(inputs)]
         columns += [(f"{n} [{OUTPUTS[n][0]}]", v) for n, v in out.items()]
         columns += [(f"{n} [{a.get('units', '1')}]", v)
-                    for n, (v, a) in self.extra_variables.items()]
+                    for n, (v, a) in {**self.sea_variables(), **self.extra_variables}.items()]
         columns.append(("valid [1]", np.full(len(self.t), float(self.valid))))
         header = ",".join(c for c, _ in columns)
         table = np.column_stack([v for _, v in columns]) if len(self.t) else \

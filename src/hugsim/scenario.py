@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from .checks import is_finite_number, shown
+from .environment import Environment, Place, load_environment
 from .errors import UserError
 from .events import depth_reached, surfaced
 from .files import builtin_names, read_toml, resolve_builtin
@@ -86,6 +87,11 @@ class Scenario:
     actuators: bool = False
     free_surface: bool = False
     current_ms: tuple = (0.0, 0.0, 0.0)
+    # the sea (None: the vehicle's uniform water): a built-in name, a file, or a table
+    environment: str | dict | None = None
+    start_time: str | None = None  # UTC, ISO 8601
+    start_latitude_deg: float | None = None
+    start_longitude_deg: float | None = None
     initial_state: dict = field(default_factory=dict)
     inputs: dict = field(default_factory=dict)
     solver: SolverOptions = SolverOptions()
@@ -94,17 +100,43 @@ class Scenario:
     source: str = ""
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        out = dataclasses.asdict(dataclasses.replace(self, environment=None))
+        env = self.environment
+        out["environment"] = env.name or env.summary() if isinstance(env, Environment) \
+            else env
+        return out
 
     def with_options(self, **changes) -> Scenario:
         """A copy with top-level fields replaced (None values are ignored)."""
         return dataclasses.replace(self, **{k: v for k, v in changes.items() if v is not None})
 
+    @property
+    def place(self) -> Place:
+        """Where and when the run starts (:class:`~hugsim.environment.Place`)."""
+        return scenario_place(self)
+
+    def sea(self) -> Environment | None:
+        """The scenario's environment, loaded (None: the vehicle's uniform water)."""
+        if self.environment is None:
+            return None
+        base = Path(self.source).parent if self.source not in ("", "<dict>") else None
+        return load_environment(self.environment, f"{self.source or self.name}: environment",
+                                base)
+
+    def model(self, vehicle: Vehicle) -> GliderModel:
+        """The scenario's model of ``vehicle``: kind, actuators, free surface, current and
+        environment, with gsw's gravity at the start latitude when the run is placed."""
+        place = self.place
+        return GliderModel(vehicle, self.kind, actuators=self.actuators,
+                           free_surface=self.free_surface, current_ms=self.current_ms,
+                           environment=self.sea(),
+                           gravity_ms2=place.gravity_ms2() if place.located else None)
+
     def problem(self, vehicle: Vehicle) -> Problem:
         """The scenario flown by ``vehicle``: its model, inputs, duration, initial state,
         output grid, stop events and divergence guard."""
-        model = GliderModel(vehicle, self.kind, actuators=self.actuators,
-                            free_surface=self.free_surface, current_ms=self.current_ms)
+        model = self.model(vehicle)
+        check_afloat(model, f"{self.source or self.name}")
         events = ([depth_reached(self.stop.depth_m)] if self.stop.depth_m is not None else []) \
             + ([surfaced()] if self.stop.surface else [])
         return Problem(model, inputs_from_table(self.inputs, vehicle,
@@ -161,14 +193,15 @@ def _options(cls, table: dict, section: str, where: str):
 def scenario_from_dict(data: dict, *, source: str = "<dict>") -> Scenario:
     """Build and check a :class:`Scenario` from parsed TOML tables."""
     where = source
-    allowed = {"scenario", "initial_state", "inputs", "solver", "output", "stop"}
+    allowed = {"scenario", "initial_state", "inputs", "solver", "output", "stop",
+               "environment"}
     for key in data:
         if key not in allowed:
             raise ScenarioError(f"{where}: unknown section [{key}] (allowed: "
                                 f"{', '.join(sorted(allowed))})")
     head = _table(data, "scenario", where)
     head_keys = {"name", "description", "vehicle", "model", "duration_s", "actuators",
-                 "free_surface", "current_ms"}
+                 "free_surface", "current_ms", "environment", *PLACE_KEYS}
     for key in head:
         if key not in head_keys:
             raise ScenarioError(f"{where}: unknown field scenario.{key} (allowed: "
@@ -201,6 +234,8 @@ def scenario_from_dict(data: dict, *, source: str = "<dict>") -> Scenario:
         duration_s=head.get("duration_s", 1000.0), description=head.get("description", ""),
         actuators=head.get("actuators", False), free_surface=head.get("free_surface", False),
         current_ms=head.get("current_ms", (0.0, 0.0, 0.0)),
+        environment=_environment_spec(head, data, source),
+        **_place_fields(head, where),
         initial_state=dict(initial), inputs=dict(inputs),
         solver=_options(SolverOptions, _table(data, "solver", where), "solver", where),
         output=_options(OutputOptions, _table(data, "output", where), "output", where),
@@ -252,6 +287,57 @@ def check_scenario(s: Scenario) -> None:
                             f"scenario.duration_s = {s.duration_s}")
     if s.stop.depth_m is not None and not s.stop.depth_m > 0:
         raise ScenarioError(f"{where}: stop.depth_m = {s.stop.depth_m!r} must be > 0")
+    scenario_place(s)
+    s.sea()  # a bad environment is reported when the scenario is read, not when it runs
+
+
+PLACE_KEYS = ("start_time", "start_latitude_deg", "start_longitude_deg")
+
+
+def scenario_place(s) -> Place:
+    """The :class:`~hugsim.environment.Place` of a scenario's (or mission's) start fields."""
+    return Place.from_table({k: getattr(s, k) for k in PLACE_KEYS
+                             if getattr(s, k) is not None}, f"{s.source or s.name}: scenario")
+
+
+def _place_fields(head: dict, where: str) -> dict:
+    """The start fields of a head table, checked, the time as an ISO 8601 UTC string."""
+    attrs = Place.from_table(head, f"{where}: scenario").to_attrs()
+    return {k: attrs.get(k) for k in PLACE_KEYS}
+
+
+def _environment_spec(head: dict, data: dict, source: str):
+    """``scenario.environment`` (a name or a file, relative to the scenario's folder) or
+    the ``[environment]`` table; not both."""
+    name, table = head.get("environment"), data.get("environment")
+    if name is not None and table is not None:
+        raise ScenarioError(f"{source}: give scenario.environment or an [environment] "
+                            "table, not both")
+    if name is not None and not isinstance(name, str):
+        raise ScenarioError(f"{source}: scenario.environment = {shown(name)} must be the "
+                            "name of a built-in environment or a file")
+    if isinstance(name, str) and name.endswith(".toml") and not Path(name).is_absolute() \
+            and source != "<dict>":
+        name = str(Path(source).parent / name)
+    return name if name is not None else table
+
+
+def check_afloat(model: GliderModel, where: str) -> None:
+    """Refuse, before the run, a vehicle that cannot stay afloat in its water: heavier
+    than the water it displaces at the surface even with the buoyancy engine at its most
+    buoyant. The message gives the margin. (Checked only in a given water column: a
+    vehicle in its own water is as its file made it.)"""
+    if model.environment.water is None:
+        return
+    most = model.input_limits()["buoyancy_change"][1]
+    margin = model.net_buoyancy_N(0.0, most)
+    if margin < 0.0:
+        rho = model.density_at(0.0)
+        raise ScenarioError(
+            f"{where}: vehicle {model.vehicle.name!r} cannot stay afloat in this water: at "
+            f"the surface (density {rho:.2f} kg/m^3), with the buoyancy engine at its most "
+            f"buoyant (+{most:g} N), it is {-margin:.3g} N heavier than the water it "
+            f"displaces (margin {margin:.3g} N); ballast it lighter or use denser water")
 
 
 def initial_state(scenario: Scenario, model: GliderModel):
@@ -274,7 +360,8 @@ def run_scenario(scenario: Scenario | str | Path, *,
                  kind: str | None = None, duration_s: float | None = None,
                  allow_unphysical: bool = False, signs: str | None = None,
                  backend: str = "auto", actuators: bool | None = None,
-                 free_surface: bool | None = None, current_ms=None) -> SimResult:
+                 free_surface: bool | None = None, current_ms=None,
+                 environment=None) -> SimResult:
     """Run a scenario; the keyword options override the scenario's own.
 
     Parameters
@@ -304,6 +391,9 @@ def run_scenario(scenario: Scenario | str | Path, *,
     current_ms
         A constant ocean current (north, east, down) [m/s] instead of the scenario's
         ``current_ms`` (see :class:`~hugsim.GliderModel`).
+    environment
+        The sea instead of the scenario's: a built-in environment's name, an environment
+        file or an :class:`~hugsim.environment.Environment` (docs/environment.md).
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
@@ -312,7 +402,9 @@ def run_scenario(scenario: Scenario | str | Path, *,
     scenario = scenario.with_options(vehicle=name, kind=kind, duration_s=duration_s,
                                      actuators=actuators, free_surface=free_surface,
                                      current_ms=None if current_ms is None
-                                     else tuple(current_ms))
+                                     else tuple(current_ms),
+                                     environment=None if environment is None
+                                     else _environment_override(environment))
     check_scenario(scenario)
     veh = given or load_vehicle(scenario.vehicle, allow_unphysical=allow_unphysical)
     if signs is not None:
@@ -329,4 +421,11 @@ def run_scenario(scenario: Scenario | str | Path, *,
                           UnphysicalVehicleWarning, stacklevel=2)
     problem = scenario.problem(veh)
     result = solve(problem, scenario.solver_for(problem, backend))
-    return dataclasses.replace(result, scenario=scenario)
+    return dataclasses.replace(result, scenario=scenario, place=scenario.place)
+
+
+def _environment_override(environment):
+    if isinstance(environment, Environment):
+        return environment
+    return str(Path(environment).resolve()) if str(environment).endswith(".toml") \
+        else str(environment)

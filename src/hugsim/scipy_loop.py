@@ -16,6 +16,7 @@ import numpy as np
 
 from .core import integrate as K
 from .core.layout import N_INPUTS
+from .core.records import Forcing
 from .core.rhs import STATUS_OK, model_rhs, scheduled_rhs
 from .errors import UserError
 from .events import bind_event
@@ -59,7 +60,7 @@ def solve_scipy(problem: Problem, solver: Scipy) -> SimResult:
 def _rhs(model, inputs):
     """The solver's f(t, x), the hold-time cell, and the recorder of the inputs."""
     kind = model.kernel_kind
-    prm, work = model.params, np.zeros_like(model.work)
+    prm, water, work = model.params, model.water, np.zeros_like(model.work)
     ubuf = np.zeros(N_INPUTS)
     hold = np.zeros(1)
     n = model.n_states
@@ -68,11 +69,11 @@ def _rhs(model, inputs):
         raise _Failure(lambda t_valid: rhs_failure(status, t, t_valid))
 
     if isinstance(inputs, Inputs):
-        schedule = inputs.pack()
+        forcing = Forcing(inputs.pack(), water)
 
         def fun(t, x):
             dx = np.empty(n)
-            status = scheduled_rhs(kind, t, hold[0], x, schedule, prm, work, ubuf, dx)
+            status = scheduled_rhs(kind, t, hold[0], x, forcing, prm, work, ubuf, dx)
             if status != STATUS_OK:
                 fail(status, t)
             return dx
@@ -99,7 +100,7 @@ def _rhs(model, inputs):
 
     def fun(t, x):
         dx = np.empty(n)
-        status = model_rhs(kind, x, command(t, x), prm, work, dx)
+        status = model_rhs(kind, t, x, command(t, x), prm, water, work, dx)
         if status != STATUS_OK:
             fail(status, t)
         return dx

@@ -16,7 +16,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .core import integrate as K
-from .core.records import Guard, Schedule, Span, StepControl, Stops, Tableau
+from .core.records import Forcing, Guard, Span, StepControl, Stops, Tableau
 from .errors import UserError
 from .events import builtin_stops
 from .halting import new_halt_flag, run_halting
@@ -44,7 +44,7 @@ class KernelSetup(NamedTuple):
     parameters, the initial state and the output buffer."""
 
     span: Span
-    schedule: Schedule
+    forcing: Forcing
     tableau: Tableau
     control: StepControl
     guard: Guard
@@ -83,7 +83,8 @@ def kernel_setup(problem: Problem, solver: Dopri5 | RK4,
     stops, names = kernel_stops(problem)
     check_budget(problem, solver)
     tableau, control = solver.kernel(new_halt_flag() if halt is None else halt)
-    return KernelSetup(problem.span(), problem.inputs.pack(), tableau, control,
+    return KernelSetup(problem.span(), Forcing(problem.inputs.pack(), problem.model.water),
+                       tableau, control,
                        problem.guard.record(), stops, names)
 
 

@@ -23,10 +23,12 @@ from hugsim.core.rhs import (
     rhs_longitudinal,
 )
 from hugsim.core.rigid_body import fill_mass_matrix
+from hugsim.environment import UNIFORM
 from hugsim.model import GliderModel, pack_parameters
 from hugsim.params import Damping, Equations
 
 LONG = list(L.LONG_TO_6DOF)
+WATER = UNIFORM.pack()  # the vehicle's own uniform water, no current table
 LATERAL = [L.X_Y, L.X_PHI, L.X_PSI, L.X_V, L.X_P, L.X_R]
 
 
@@ -134,18 +136,21 @@ def test_model_rhs_reports_singular_mass_and_non_finite_rates(hug, kind):
     prm = pack_parameters(hug)
     x = np.full(n, 0.1)
     dx = np.empty(n)
-    assert model_rhs(kind, x, inputs(thrust=0.5), prm, np.zeros(L.N_WORK), dx) == STATUS_OK
+    work = np.zeros(L.N_WORK)
+    assert model_rhs(kind, 0.0, x, inputs(thrust=0.5), prm, WATER, work, dx) == STATUS_OK
     expected = np.empty(n)
     kernel = rhs_6dof if kind == KIND_6DOF else rhs_longitudinal
-    kernel(x, inputs(thrust=0.5), prm, np.zeros(L.N_WORK), expected)
+    kernel(0.0, x, inputs(thrust=0.5), prm, WATER, np.zeros(L.N_WORK), expected)
     assert np.array_equal(dx, expected)
     # no mass, no inertia, no added mass: M = 0 cannot be inverted
     empty = prm.copy()
     empty[[L.P_MASS, L.P_IXX, L.P_IYY, L.P_IZZ, L.P_IXZ]] = 0.0
     empty[L.P_ADDED_MASS:L.P_ADDED_MASS + 36] = 0.0
-    assert model_rhs(kind, x, inputs(), empty, np.zeros(L.N_WORK), dx) == STATUS_SINGULAR
+    work = np.zeros(L.N_WORK)
+    assert model_rhs(kind, 0.0, x, inputs(), empty, WATER, work, dx) == STATUS_SINGULAR
     x[-2] = np.nan
-    assert model_rhs(kind, x, inputs(), prm, np.zeros(L.N_WORK), dx) == STATUS_NONFINITE
+    work = np.zeros(L.N_WORK)
+    assert model_rhs(kind, 0.0, x, inputs(), prm, WATER, work, dx) == STATUS_NONFINITE
 
 
 # --- hydrostatic pitch equilibrium ---------------------------------------------------------
@@ -306,8 +311,8 @@ def test_rhs_longitudinal_is_the_vertical_plane_restriction_of_rhs_6dof(
     x6[LONG] = xl
     ctrl = inputs(buoyancy=db, shift=shift, elevator=elevator, thrust=thrust)
     d6, dl = np.empty(12), np.empty(6)
-    assert rhs_6dof(x6, ctrl, prm, np.zeros(L.N_WORK), d6)
-    assert rhs_longitudinal(xl, ctrl, prm, np.zeros(L.N_WORK), dl)
+    assert rhs_6dof(0.0, x6, ctrl, prm, WATER, np.zeros(L.N_WORK), d6)
+    assert rhs_longitudinal(0.0, xl, ctrl, prm, WATER, np.zeros(L.N_WORK), dl)
     assert np.all(d6[LATERAL] == 0.0)
     assert_allclose(d6[LONG], dl, rtol=1e-13, atol=1e-15)
 

@@ -293,6 +293,13 @@ def test_top_level_must_be_positive(tmp_path, key):
     error(tmp_path, HEAD + f"{key} = 0\n" + SURFACE, f"{key} = 0", "> 0")
 
 
+def test_sample_period_is_bounded(tmp_path):
+    """A sample of 2**63 s made one hold of the whole mission, which never finished."""
+    error(tmp_path, HEAD + "sample_s = 9223372036854775807\nmax_duration_s = "
+          "9223372036854775807\n" + SURFACE, "sample_s = 9223372036854775807",
+          "at most 600 s")
+
+
 def test_wrong_type_of_a_string_field(tmp_path):
     error(tmp_path, 'vehicle = 3\n' + SURFACE, "vehicle = 3", "string")
     error(tmp_path, HEAD + SURFACE + 'name = 7\n', "leg 1 (surface)", "name = 7", "string")

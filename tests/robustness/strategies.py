@@ -198,6 +198,28 @@ def _full_scenario() -> dict:
     }
 
 
+def _sea_scenario() -> dict:
+    """A scenario in an inline environment (a T/S column and a current over time and
+    depth), placed and dated: docs/environment.md's keys, 2 s."""
+    return {
+        "scenario": {"name": "fuzz-sea", "vehicle": "hug-consistent", "model": "6dof",
+                     "duration_s": 2.0, "start_time": "2025-06-15T12:00:00Z",
+                     "start_latitude_deg": 31.7, "start_longitude_deg": -64.2},
+        "environment": {
+            "name": "fuzz-sea",
+            "water": {"depth_m": [0.0, 20.0, 50.0, 100.0],
+                      "temperature_C": [24.5, 24.3, 22.3, 20.4],
+                      "practical_salinity": [36.6, 36.62, 36.69, 36.69],
+                      "latitude_deg": 31.7, "longitude_deg": -64.2},
+            "current": {"depth_m": [0.0, 60.0], "times_s": [0.0, 10.0],
+                        "north_ms": [[0.25, 0.05], [0.3, 0.06]],
+                        "east_ms": [[0.0, 0.0], [0.1, 0.0]]}},
+        "initial_state": {"z_m": 10.0, "u_ms": 0.3},
+        "inputs": {"thrust": 0.5, "buoyancy_change_N": -0.5},
+        "output": {"dt_s": 0.5, "figures": False, "netcdf": True, "csv": True},
+    }
+
+
 def _rk4_scenario() -> dict:
     """The bladder input, the fixed-step RK4 and the surface stop, on graver2005-slocum
     given as a vehicle file beside the scenario."""
@@ -218,6 +240,13 @@ def _short_mission() -> dict:
     doc = _parsed("data/missions/hug-survey.toml")
     doc["max_duration_s"] = 6.0
     doc["current_ms"] = [0.0, 0.0, 0.0]
+    return doc
+
+
+def _stratified_mission() -> dict:
+    """hug-survey-stratified (an environment, ballast, place and time) stopped after 6 s."""
+    doc = _parsed("data/missions/hug-survey-stratified.toml")
+    doc["max_duration_s"] = 6.0
     return doc
 
 
@@ -313,6 +342,8 @@ def bases() -> dict[str, list[Base]]:
               for name in ("paper-3.4", "paper-thruster", "paper-glide")),
             Base("scenario", "full-6dof", _full_scenario(), "scenario.toml", {},
                  (("run", "{file}", "--no-figures"),)),
+            Base("scenario", "sea-6dof", _sea_scenario(), "scenario.toml", {},
+                 (("run", "{file}", "--no-figures"),)),
             Base("scenario", "rk4-slocum-file", _rk4_scenario(), "scenario.toml",
                  {"vehicle.toml": slocum_text}, (("run", "{file}", "--no-figures"),)),
         ],
@@ -320,6 +351,8 @@ def bases() -> dict[str, list[Base]]:
             Base("mission", "hug-survey", _short_mission(), "mission.toml", {},
                  (("mission", "{file}", "--no-figures"),)),
             Base("mission", "6dof-all-modes", _six_dof_mission(), "mission.toml", {},
+                 (("mission", "{file}", "--no-figures"),)),
+            Base("mission", "hug-survey-stratified", _stratified_mission(), "mission.toml", {},
                  (("mission", "{file}", "--no-figures"),)),
         ],
         "sweep": [

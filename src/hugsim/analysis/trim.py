@@ -40,7 +40,7 @@ def _outputs(model: GliderModel, x: np.ndarray, dx: np.ndarray) -> dict[str, flo
     s = dict(zip(model.state_names, x, strict=True))
     d = dict(zip(model.state_names, dx, strict=True))
     u, v, w = s["u"], s.get("v", 0.0), s["w"]
-    c_n, c_e, c_d = model.current_ms
+    c_n, c_e, c_d = model.current_at(0.0, s["z"])
     return {
         "speed": math.sqrt(u * u + v * v + w * w),
         "angle_of_attack": math.atan2(w, u),
@@ -296,11 +296,14 @@ def shallowest_glide(model: GliderModel, speed_ms: float, *, climbing: bool = Fa
 
 
 def trim_glide(model: GliderModel, glide_angle_deg: float, speed_ms: float, *,
-               thrust: float = 0.0, elevator_deg: float = 0.0, tol: float = 1e-9):
+               thrust: float = 0.0, elevator_deg: float = 0.0, depth_m: float = 0.0,
+               tol: float = 1e-9):
     """Steady wings-level glide at a flight-path angle and speed.
 
     Solves pitch, surge and heave velocity (so the angle of attack), buoyancy change and
     moving-mass shift. ``thrust`` > 0 gives a thrust-assisted glide. Negative angles dive.
+    ``depth_m`` is where the glide is trimmed: in a water column the buoyancy (so the
+    buoyancy change) depends on the density there.
     """
     gamma = math.radians(glide_angle_deg)
     if not 0 < abs(glide_angle_deg) < 90 or not speed_ms > 0:
@@ -320,6 +323,7 @@ def trim_glide(model: GliderModel, glide_angle_deg: float, speed_ms: float, *,
     alpha0 = -math.copysign(math.radians(2.0), gamma)
     x0 = np.zeros(model.n_states)
     names = model.state_names
+    x0[names.index("z")] = depth_m
     x0[names.index("theta")] = gamma + alpha0
     x0[names.index("u")] = speed_ms * math.cos(alpha0)
     x0[names.index("w")] = speed_ms * math.sin(alpha0)
@@ -336,9 +340,10 @@ def trim_glide(model: GliderModel, glide_angle_deg: float, speed_ms: float, *,
 
 def trim_level_flight(model: GliderModel, speed_ms: float, *, pitch_control: str = "elevator",
                       buoyancy_change: float = 0.0, mass_shift: float = 0.0,
-                      elevator_deg: float = 0.0, tol: float = 1e-9):
-    """Steady powered level flight at a speed: solves pitch, surge and heave velocity,
-    thrust fraction and the pitch control (``"elevator"`` or ``"mass_shift"``)."""
+                      elevator_deg: float = 0.0, depth_m: float = 0.0, tol: float = 1e-9):
+    """Steady powered level flight at a speed (at ``depth_m``, whose density sets the
+    buoyancy in a water column): solves pitch, surge and heave velocity, thrust fraction
+    and the pitch control (``"elevator"`` or ``"mass_shift"``)."""
     if pitch_control not in ("elevator", "mass_shift"):
         raise UserError(f"pitch_control = {pitch_control!r} must be 'elevator' or 'mass_shift'")
     label = f"level flight at {speed_ms:g} m/s"
@@ -349,6 +354,7 @@ def trim_level_flight(model: GliderModel, speed_ms: float, *, pitch_control: str
         raise TrimError(f"{label}: the speed must be > 0")
     x0 = np.zeros(model.n_states)
     x0[model.state_names.index("u")] = speed_ms
+    x0[model.state_names.index("z")] = depth_m
     u0 = np.zeros(model.n_inputs)
     u0[model.input_names.index("thrust")] = 0.5
     u0[model.input_names.index("buoyancy_change")] = buoyancy_change

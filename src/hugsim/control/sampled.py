@@ -16,7 +16,7 @@ import numpy as np
 
 from ..core import integrate as K
 from ..core.layout import N_INPUTS
-from ..core.records import Schedule, Span, Stops
+from ..core.records import Forcing, Schedule, Span, Stops
 from ..errors import UserError
 from ..halting import new_halt_flag
 from ..inputs import Inputs
@@ -70,21 +70,28 @@ class HoldStepper:
         """(state at t + hold_s, None), or (None, the divergence's outcome, in the run's
         time)."""
         if self.backend == "scipy":
+            if self.model.water.current_times.size > 1:  # its runs start at t = 0
+                raise UserError("a sampled controller on a scipy solver needs a current "
+                                "that is steady in time; use a compiled solver")
             held = Inputs(dict(zip(self.model.input_names, u, strict=True)))
             res = solve(Problem(self.model, held, hold_s, x, dt_s=hold_s, guard=self.guard),
                         self.solver)
             if res.status == "diverged":
                 return None, res.outcome.shifted(t)
             return np.array(res.x_final, dtype=float), None
-        span = np.array([0.0, hold_s])
+        # the run's clock matters only to a current that varies in time; otherwise each
+        # hold starts at 0, which keeps the step sequence (and the numbers) of steady water
+        start = t if self.model.water.current_times.size > 1 else 0.0
+        span = np.array([start, start + hold_s])
         o = K.integrate_outcome(self.model.kernel_kind, self.model.params,
                                 np.ascontiguousarray(x, dtype=float), Span(span, span),
-                                Schedule(self._times, u, self._offsets, self._modes),
+                                Forcing(Schedule(self._times, u, self._offsets, self._modes),
+                                        self.model.water),
                                 self._tableau, self._control, self._guard, self._stops,
                                 self._out)
         if o.status != K.RUN_COMPLETED:
             return None, kernel_outcome(o, self.model.state_names, self.guard, {},
-                                        self.solver).shifted(t)
+                                        self.solver).shifted(t - start)
         return np.array(o.y_final, dtype=float), None
 
 

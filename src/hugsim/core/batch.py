@@ -34,6 +34,7 @@ from numba import prange
 from . import layout as L
 from .integrate import integrate
 from .jit import kernel
+from .records import Forcing
 from .rhs import KIND_6DOF
 
 # metric slots of the (R, N_METRICS) output array
@@ -89,9 +90,16 @@ def trajectory_metrics(kind, grid, out, n_out, m):
     m[M_DX] = out[n_out - 1, ix] - out[0, ix]
 
 
+@kernel
+def _integrate_one(kind, prm, y0, span, schedule, water, tableau, control, guard, stops, out):
+    """One run of :func:`integrate_many`, its Forcing built here, outside prange."""
+    return integrate(kind, prm, y0, span, Forcing(schedule, water), tableau, control, guard,
+                     stops, out)
+
+
 @kernel(parallel=True, nogil=True)
-def integrate_many(kind, params, y0, active, span, schedule, tableau, control, guard, stops,
-                   trajectories, results):
+def integrate_many(kind, params, y0, active, span, schedule, water, tableau, control, guard,
+                   stops, results):
     """Integrate R runs in parallel, one parameter vector and initial state per run.
 
     Parameters
@@ -104,25 +112,28 @@ def integrate_many(kind, params, y0, active, span, schedule, tableau, control, g
         One initial state per run.
     active : (R,) int64
         0 for a run to skip (its outputs are set to ``RUN_SKIPPED`` / NaN / 0).
-    span, schedule, tableau, control, guard, stops
+    span, tableau, control, guard, stops
         As for :func:`hugsim.core.integrate.integrate`, shared by all runs.
-    trajectories : (R, n_grid, n_states) or (0, n_grid, n_states) float64
-        Receives each run's states on ``span.grid`` when its first dimension is R (rows
-        after the run's last sample are left as they are); with first dimension 0 nothing
-        is stored and each run uses a scratch buffer of its own.
+    schedule, water
+        The two records of its ``forcing`` (:class:`~hugsim.core.records.Forcing`), shared
+        by all runs: a record of records can neither enter numba 0.68's prange nor be
+        built inside it.
     results : BatchResults
-        Receives each run's :class:`~hugsim.core.records.Outcome` fields and the metrics
-        of the module docstring.
+        Receives each run's :class:`~hugsim.core.records.Outcome` fields, the metrics of
+        the module docstring, and in ``trajectories`` (R, n_grid, n_states) each run's
+        states on ``span.grid`` (rows after the run's last sample are left as they are);
+        a ``trajectories`` of first dimension 0 stores nothing (each run then uses a
+        scratch buffer of its own).
     """
     grid = span.grid
     n_runs = params.shape[0]
     n_grid = grid.shape[0]
     n = y0.shape[1]
-    store = trajectories.shape[0] == n_runs and n_runs > 0
     # the output arrays as locals: numba's parfor lowering loses writes made through a
     # tuple's fields inside prange (numba 0.68)
     (status, reason, index, n_out, t_final, t_event, nfev, nsteps, nrejected, y_final, y_bad,
-     metrics) = results
+     metrics, trajectories) = results
+    store = trajectories.shape[0] == n_runs and n_runs > 0
     for r in prange(n_runs):
         if active[r] == 0:
             status[r] = RUN_SKIPPED
@@ -142,8 +153,8 @@ def integrate_many(kind, params, y0, active, span, schedule, tableau, control, g
             out = trajectories[r]
         else:
             out = np.empty((n_grid, n))
-        o = integrate(kind, params[r], y0[r], span, schedule, tableau, control, guard, stops,
-                      out)
+        o = _integrate_one(kind, params[r], y0[r], span, schedule, water, tableau, control,
+                           guard, stops, out)
         status[r] = o.status
         reason[r] = o.reason
         index[r] = o.index

@@ -116,7 +116,7 @@ def _locate_event(y, y_new, q, t, t_new, h, iz, depth_stop, surface_stop, tmp):
 
 
 @kernel(inline="always")
-def _stages(kind, prm, schedule, hold, tableau, t, t_new, y, K, ys, work, inputs):
+def _stages(kind, prm, forcing, hold, tableau, t, t_new, y, K, ys, work, inputs):
     """One step of the tableau from (t, y) to t_new, K[0] = f(t, y): the stages into
     K[1 .. s - 1] (their states in ys[0]), y_new into ys[1], and f(t_new, y_new) into K[s].
     Returns (rhs status, evaluations made)."""
@@ -131,7 +131,7 @@ def _stages(kind, prm, schedule, hold, tableau, t, t_new, y, K, ys, work, inputs
             for j in range(st):
                 acc += K[j, i] * a[st, j]
             y_stage[i] = y[i] + h * acc
-        status = scheduled_rhs(kind, t + c[st] * h, hold, y_stage, schedule, prm, work, inputs,
+        status = scheduled_rhs(kind, t + c[st] * h, hold, y_stage, forcing, prm, work, inputs,
                                K[st])
         if status != STATUS_OK:
             return status, st
@@ -140,7 +140,7 @@ def _stages(kind, prm, schedule, hold, tableau, t, t_new, y, K, ys, work, inputs
         for j in range(s):
             acc += K[j, i] * b[j]
         y_new[i] = y[i] + h * acc
-    return scheduled_rhs(kind, t_new, hold, y_new, schedule, prm, work, inputs, K[s]), s
+    return scheduled_rhs(kind, t_new, hold, y_new, forcing, prm, work, inputs, K[s]), s
 
 
 @kernel(inline="always")
@@ -155,7 +155,7 @@ def _halted(control, attempts):
 
 
 @kernel
-def integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out):
+def integrate(kind, prm, y0, span, forcing, tableau, control, guard, stops, out):
     """Integrate from span.cuts[0] to span.cuts[-1], restarting at each cut (a schedule
     breakpoint), with the explicit Runge-Kutta method ``tableau``.
 
@@ -169,8 +169,8 @@ def integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out
         The initial state.
     span : Span
         Restart times and output grid.
-    schedule : Schedule
-        The input schedules.
+    forcing : Forcing
+        The input schedules and the sea (water column and current).
     tableau : Tableau
         The method; ``error_order > 0``: adaptive steps under ``control.rtol``,
         ``control.atol``, ``control.max_step`` (scipy's RK45 control); ``0``: fixed steps
@@ -219,7 +219,7 @@ def integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out
     for seg in range(cuts.shape[0] - 1):
         t_end = cuts[seg + 1]
         hold = 0.5 * (t + t_end)
-        status = scheduled_rhs(kind, t, hold, y, schedule, prm, work, inputs, K[0])
+        status = scheduled_rhs(kind, t, hold, y, forcing, prm, work, inputs, K[0])
         nfev += 1
         if status != STATUS_OK:
             return Outcome(RUN_DIVERGED, WHY_RHS, status, n_out, t, t, nfev, nsteps, nrej, y, y)
@@ -238,7 +238,7 @@ def integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out
             h0 = min(h0, interval)
             for i in range(n):
                 y_stage[i] = y[i] + h0 * K[0, i]
-            status = scheduled_rhs(kind, t + h0, hold, y_stage, schedule, prm, work, inputs,
+            status = scheduled_rhs(kind, t + h0, hold, y_stage, forcing, prm, work, inputs,
                                    K[1])
             nfev += 1
             if status != STATUS_OK:
@@ -278,7 +278,7 @@ def integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out
                 else:
                     t_new = t_end if k_step == n_fixed - 1 else t0 + (k_step + 1) * h_abs
                     h = t_new - t
-                status, evaluations = _stages(kind, prm, schedule, hold, tableau, t, t_new, y,
+                status, evaluations = _stages(kind, prm, forcing, hold, tableau, t, t_new, y,
                                               K, ys, work, inputs)
                 nfev += evaluations
                 if status != STATUS_OK:
@@ -332,11 +332,11 @@ def integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out
 
 
 @kernel(nogil=True)
-def integrate_fields(kind, prm, y0, span, schedule, tableau, control, guard, stops, out,
+def integrate_fields(kind, prm, y0, span, forcing, tableau, control, guard, stops, out,
                      fields, ends):
     """:func:`integrate` without the GIL, its Outcome written into ``fields`` (the nine
     numbers, float64) and ``ends`` (rows y_final, y_bad); see :func:`integrate_outcome`."""
-    o = integrate(kind, prm, y0, span, schedule, tableau, control, guard, stops, out)
+    o = integrate(kind, prm, y0, span, forcing, tableau, control, guard, stops, out)
     fields[0], fields[1], fields[2], fields[3] = o.status, o.reason, o.index, o.n_out
     fields[4], fields[5] = o.t_final, o.t_event
     fields[6], fields[7], fields[8] = o.nfev, o.nsteps, o.nrejected
@@ -344,7 +344,7 @@ def integrate_fields(kind, prm, y0, span, schedule, tableau, control, guard, sto
     ends[1, :] = o.y_bad
 
 
-def integrate_outcome(kind, prm, y0, span, schedule, tableau, control, guard, stops, out):
+def integrate_outcome(kind, prm, y0, span, forcing, tableau, control, guard, stops, out):
     """:func:`integrate` called from Python: the same arguments and Outcome, run without
     the GIL (so that the caller can wait in another thread and set ``control.halt``).
 
@@ -352,7 +352,7 @@ def integrate_outcome(kind, prm, y0, span, schedule, tableau, control, guard, st
     boxing of a returned array fails when a Ctrl-C is pending (a SystemError; inside a
     NamedTuple, a segmentation fault)."""
     fields, ends = np.empty(9), np.empty((2, y0.shape[0]))
-    integrate_fields(kind, prm, y0, span, schedule, tableau, control, guard, stops, out,
+    integrate_fields(kind, prm, y0, span, forcing, tableau, control, guard, stops, out,
                      fields, ends)
     status, reason, index, n_out, nfev, nsteps, nrej = (
         int(fields[k]) for k in (0, 1, 2, 3, 6, 7, 8))

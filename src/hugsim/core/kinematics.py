@@ -64,6 +64,18 @@ def position_rates(phi, theta, psi, u, v, w):
 
 
 @kernel
+def body_components(phi, theta, psi, n, e, d):
+    """The body-axis components J1(eta_2)^T [n, e, d] of a NED vector, without the matrix."""
+    cphi, sphi = np.cos(phi), np.sin(phi)
+    cth, sth = np.cos(theta), np.sin(theta)
+    cpsi, spsi = np.cos(psi), np.sin(psi)
+    bx = cpsi * cth * n + spsi * cth * e - sth * d
+    by = (-spsi * cphi + cpsi * sth * sphi) * n + (cpsi * cphi + sphi * sth * spsi) * e + cth * sphi * d
+    bz = (spsi * sphi + cpsi * cphi * sth) * n + (-cpsi * sphi + sth * spsi * cphi) * e + cth * cphi * d
+    return bx, by, bz
+
+
+@kernel
 def attitude_rates(phi, theta, p, q, r):
     """[phi_dot, theta_dot, psi_dot] = J2(eta_2) [p, q, r] (eq. 4), without the matrix."""
     cphi, sphi = np.cos(phi), np.sin(phi)

@@ -140,6 +140,12 @@ P_STERN_MAX, P_BOW_MAX = _p.take(), _p.take()
 # Constant, irrotational ocean current in NED [m/s]; with it nu is the velocity through
 # the water and only the position rates see the current (core.rhs).
 P_CURRENT_N, P_CURRENT_E, P_CURRENT_D = _p.take(), _p.take(), _p.take()
+# Hull compressibility and thermal expansion (Merckelbach et al. 2019, gliderflight): the
+# displaced volume is V0 (1 - epsilon p + alpha_T (T - T0)) at sea pressure p and in-situ
+# temperature T (core.environment); epsilon = alpha_T = 0 is a rigid hull.
+P_HULL_COMPRESSIBILITY = _p.take()  # epsilon [1/Pa]
+P_HULL_EXPANSION = _p.take()  # alpha_T [1/K]
+P_HULL_T0 = _p.take()  # T0 [deg C], where the volume is V0 at the surface
 N_PARAMS = _p.size
 
 # --- scratch buffer of the right-hand side (allocated once per run, reused) ---
@@ -160,4 +166,5 @@ WORK_SCRATCH = _w.take(72)  # the augmented matrix of a Gauss-Jordan inversion (
 WORK_KEY_MASS, WORK_KEY_INV, WORK_KEY_SUB_INV = _w.take(), _w.take(), _w.take()
 WORK_OK_MASS, WORK_OK_INV, WORK_OK_SUB_INV = _w.take(), _w.take(), _w.take()
 WORK_ACT_INPUTS = _w.take(N_INPUTS)  # the inputs the body feels (actuator positions)
+WORK_CURRENT = _w.take(3)  # the current (north, east, down) at the vehicle [m/s]
 N_WORK = _w.size

@@ -34,6 +34,32 @@ class Schedule(NamedTuple):
     modes: np.ndarray  # int64, n_channels
 
 
+class Water(NamedTuple):
+    """The sea around the vehicle, packed for :mod:`hugsim.core.environment`.
+
+    The water column at levels ``depth`` z [m] (increasing): in-situ ``density``
+    [kg/m^3], in-situ ``temperature`` [deg C] and sea ``pressure`` [Pa]; with no levels,
+    the vehicle's own uniform water. The current ``current[i, j]`` (north, east, down)
+    [m/s] at time ``current_times[i]`` [s] and depth ``current_depths[j]`` [m]; with no
+    knots, the model's constant current.
+    """
+
+    depth: np.ndarray
+    density: np.ndarray
+    temperature: np.ndarray
+    pressure: np.ndarray
+    current_times: np.ndarray
+    current_depths: np.ndarray
+    current: np.ndarray  # (n_times, n_depths, 3)
+
+
+class Forcing(NamedTuple):
+    """What acts on the vehicle from outside its state: the input schedules and the sea."""
+
+    schedule: Schedule
+    water: Water
+
+
 class Span(NamedTuple):
     """Where a run restarts (``cuts``: 0, every schedule breakpoint inside the run, the end)
     and where it is sampled (``grid``, the output times) [s]."""
@@ -120,8 +146,9 @@ class Outcome(NamedTuple):
 
 class BatchResults(NamedTuple):
     """Per-run outputs of :func:`hugsim.core.batch.integrate_many`: the fields of
-    :class:`Outcome` as arrays over runs (``y_final``, ``y_bad``: (R, n_states)), and the
-    trajectory metrics (R, N_METRICS)."""
+    :class:`Outcome` as arrays over runs (``y_final``, ``y_bad``: (R, n_states)), the
+    trajectory metrics (R, N_METRICS), and the trajectories (R, n_grid, n_states), or
+    (0, n_grid, n_states) to store none."""
 
     status: np.ndarray
     reason: np.ndarray
@@ -135,3 +162,4 @@ class BatchResults(NamedTuple):
     y_final: np.ndarray
     y_bad: np.ndarray
     metrics: np.ndarray
+    trajectories: np.ndarray

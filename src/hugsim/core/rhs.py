@@ -36,9 +36,10 @@ from . import layout as L
 from .actuator_dynamics import actuator_positions, actuator_rates
 from .actuators import control_forces, moving_mass_cg_x
 from .damping import damping_forces
+from .environment import current_at, has_current_table, hull_volume, water_at
 from .hydrostatics import restoring_vector
 from .jit import kernel
-from .kinematics import attitude_rates, position_rates
+from .kinematics import attitude_rates, body_components, position_rates
 from .lift_drag import lift_drag_forces
 from .linalg import invert_into
 from .records import Wrench
@@ -79,9 +80,35 @@ def hydrodynamic_forces(u, v, w, p, q, r, prm):
     return Wrench(d0, d1, d2, d3, d4, d5)
 
 
+@kernel(inline="always")
+def current_acceleration_forces(t, x, water, weight, buoyancy, g, xg, yg, zg, prm, work):
+    """The current at the vehicle into work[WORK_CURRENT:], and the forces of its change
+    along the path (the module docstring): -[(m - B/g) a_c; (m r_g - (B/g) r_b) x a_c]
+    with a_c = R^T (dv_c/dt + dv_c/dz z_dot), zero for a constant current."""
+    cur = L.WORK_CURRENT
+    if not has_current_table(water):
+        work[cur], work[cur + 1], work[cur + 2] = (
+            prm[L.P_CURRENT_N], prm[L.P_CURRENT_E], prm[L.P_CURRENT_D])
+        return Wrench(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    vc, rate, shear = current_at(t, x[L.X_Z], water)
+    work[cur], work[cur + 1], work[cur + 2] = vc
+    phi, theta, psi = x[L.X_PHI], x[L.X_THETA], x[L.X_PSI]
+    _, _, zd = position_rates(phi, theta, psi, x[L.X_U], x[L.X_V], x[L.X_W])
+    zd += vc[2]  # the vehicle's vertical speed over ground
+    an, ae, ad = (rate[0] + shear[0] * zd, rate[1] + shear[1] * zd, rate[2] + shear[2] * zd)
+    # body axes: R^T a (the rows of R^T are the columns of R, eq. 2)
+    ax, ay, az = body_components(phi, theta, psi, an, ae, ad)
+    m, mw = prm[L.P_MASS], buoyancy / g  # the vehicle's mass and the displaced water's
+    excess = m - mw
+    mx, my, mz = m * xg - mw * prm[L.P_XB], m * yg - mw * prm[L.P_YB], m * zg - mw * prm[L.P_ZB]
+    return Wrench(-excess * ax, -excess * ay, -excess * az,
+                  -(my * az - mz * ay), -(mz * ax - mx * az), -(mx * ay - my * ax))
+
+
 @kernel
-def generalized_forces(x, inputs, prm, work):
-    """Assemble M (work[WORK_MASS:]) and the total force tau (work[WORK_TAU:]) at state x."""
+def generalized_forces(t, x, inputs, prm, water, work):
+    """Assemble M (work[WORK_MASS:]) and the total force tau (work[WORK_TAU:]) at state x
+    and time t, and the current at the vehicle (work[WORK_CURRENT:])."""
     u, v, w = x[L.X_U], x[L.X_V], x[L.X_W]
     p, q, r = x[L.X_P], x[L.X_Q], x[L.X_R]
     phi, theta = x[L.X_PHI], x[L.X_THETA]
@@ -99,26 +126,30 @@ def generalized_forces(x, inputs, prm, work):
         work[L.WORK_OK_INV] = work[L.WORK_OK_SUB_INV] = 0.0
     c0, c1, c2, c3, c4, c5 = coriolis_forces(mass, u, v, w, p, q, r)
     d0, d1, d2, d3, d4, d5 = hydrodynamic_forces(u, v, w, p, q, r, prm)
-    weight = m * prm[L.P_G]
-    buoyancy = (prm[L.P_RHO] * prm[L.P_G] * prm[L.P_VOLUME] + inputs[L.U_BUOYANCY]) \
+    g = prm[L.P_G]
+    weight = m * g
+    rho, temperature, pressure = water_at(x[L.X_Z], water, prm)
+    buoyancy = (rho * g * hull_volume(pressure, temperature, prm) + inputs[L.U_BUOYANCY]) \
         * submerged_fraction(x[L.X_Z], prm)
     g0, g1, g2, g3, g4, g5 = restoring_vector(phi, theta, weight, buoyancy, xg, yg, zg,
                                               prm[L.P_XB], prm[L.P_YB], prm[L.P_ZB])
     t0, t1, t2, t3, t4, t5 = control_forces(u, v, w, inputs, prm)
+    a0, a1, a2, a3, a4, a5 = current_acceleration_forces(t, x, water, weight, buoyancy, g,
+                                                         xg, yg, zg, prm, work)
     sc, sg = prm[L.P_CORIOLIS_SIGN], prm[L.P_RESTORING_SIGN]
     tau = L.WORK_TAU
-    work[tau + 0] = -sc * c0 + d0 - sg * g0 + t0
-    work[tau + 1] = -sc * c1 + d1 - sg * g1 + t1
-    work[tau + 2] = -sc * c2 + d2 - sg * g2 + t2
-    work[tau + 3] = -sc * c3 + d3 - sg * g3 + t3
-    work[tau + 4] = -sc * c4 + d4 - sg * g4 + t4
-    work[tau + 5] = -sc * c5 + d5 - sg * g5 + t5
+    work[tau + 0] = -sc * c0 + d0 - sg * g0 + t0 + a0
+    work[tau + 1] = -sc * c1 + d1 - sg * g1 + t1 + a1
+    work[tau + 2] = -sc * c2 + d2 - sg * g2 + t2 + a2
+    work[tau + 3] = -sc * c3 + d3 - sg * g3 + t3 + a3
+    work[tau + 4] = -sc * c4 + d4 - sg * g4 + t4 + a4
+    work[tau + 5] = -sc * c5 + d5 - sg * g5 + t5 + a5
 
 
 @kernel
-def rhs_6dof(x, inputs, prm, work, dx):
-    """dx = f(x, inputs) for the 12-state 6-DOF model. Returns False if M is singular."""
-    generalized_forces(x, inputs, prm, work)
+def rhs_6dof(t, x, inputs, prm, water, work, dx):
+    """dx = f(t, x, inputs) for the 12-state 6-DOF model. Returns False if M is singular."""
+    generalized_forces(t, x, inputs, prm, water, work)
     shift = inputs[L.U_MASS_SHIFT]
     if not _cached(work, L.WORK_OK_INV, L.WORK_KEY_INV, shift):
         if not invert_into(work, L.WORK_MASS, 6, work, L.WORK_INV, work, L.WORK_SCRATCH):
@@ -128,9 +159,9 @@ def rhs_6dof(x, inputs, prm, work, dx):
     u, v, w = x[L.X_U], x[L.X_V], x[L.X_W]
     p, q, r = x[L.X_P], x[L.X_Q], x[L.X_R]
     xd, yd, zd = position_rates(phi, theta, psi, u, v, w)
-    dx[L.X_X] = xd + prm[L.P_CURRENT_N]
-    dx[L.X_Y] = yd + prm[L.P_CURRENT_E]
-    dx[L.X_Z] = zd + prm[L.P_CURRENT_D]
+    dx[L.X_X] = xd + work[L.WORK_CURRENT]
+    dx[L.X_Y] = yd + work[L.WORK_CURRENT + 1]
+    dx[L.X_Z] = zd + work[L.WORK_CURRENT + 2]
     dx[L.X_PHI], dx[L.X_THETA], dx[L.X_PSI] = attitude_rates(phi, theta, p, q, r)
     for i in range(6):  # nu_dot = M^-1 tau
         acc = 0.0
@@ -141,8 +172,8 @@ def rhs_6dof(x, inputs, prm, work, dx):
 
 
 @kernel
-def rhs_longitudinal(x, inputs, prm, work, dx):
-    """dx = f(x, inputs) for the longitudinal state (x, z, theta, u, w, q).
+def rhs_longitudinal(t, x, inputs, prm, water, work, dx):
+    """dx = f(t, x, inputs) for the longitudinal state (x, z, theta, u, w, q).
 
     The 6-DOF right-hand side restricted to the vertical plane (eqs. 13a, 13c, 13e).
     """
@@ -151,7 +182,7 @@ def rhs_longitudinal(x, inputs, prm, work, dx):
         full[k] = 0.0
     for k in range(6):
         full[L.LONG_TO_6DOF[k]] = x[k]
-    generalized_forces(full, inputs, prm, work)
+    generalized_forces(t, full, inputs, prm, water, work)
     shift = inputs[L.U_MASS_SHIFT]
     if not _cached(work, L.WORK_OK_SUB_INV, L.WORK_KEY_SUB_INV, shift):
         for i in range(3):
@@ -163,8 +194,8 @@ def rhs_longitudinal(x, inputs, prm, work, dx):
         work[L.WORK_KEY_SUB_INV], work[L.WORK_OK_SUB_INV] = shift, 1.0
     theta, u, w = x[L.XL_THETA], x[L.XL_U], x[L.XL_W]
     xd, _, zd = position_rates(0.0, theta, 0.0, u, 0.0, w)
-    dx[L.XL_X] = xd + prm[L.P_CURRENT_N]  # the plane's current has no east component (model.py)
-    dx[L.XL_Z] = zd + prm[L.P_CURRENT_D]
+    dx[L.XL_X] = xd + work[L.WORK_CURRENT]  # the plane's current has no east component (model.py)
+    dx[L.XL_Z] = zd + work[L.WORK_CURRENT + 2]
     dx[L.XL_THETA] = x[L.XL_Q]
     for i in range(3):  # (u, w, q)_dot = M_long^-1 tau_long
         acc = 0.0
@@ -182,15 +213,15 @@ STATUS_NONFINITE = 2
 
 
 @kernel(inline="always")
-def _body_rhs(kind, x, inputs, prm, work, dx):
+def _body_rhs(kind, t, x, inputs, prm, water, work, dx):
     # the body kernels read and write only the first 12 (6) slots of x and dx
     if kind == KIND_6DOF:
-        return rhs_6dof(x, inputs, prm, work, dx)
-    return rhs_longitudinal(x, inputs, prm, work, dx)
+        return rhs_6dof(t, x, inputs, prm, water, work, dx)
+    return rhs_longitudinal(t, x, inputs, prm, water, work, dx)
 
 
 @kernel
-def model_rhs(kind, x, inputs, prm, work, dx):
+def model_rhs(kind, t, x, inputs, prm, water, work, dx):
     """The model's right-hand side with a status: STATUS_OK, _SINGULAR or _NONFINITE.
 
     With actuator dynamics, ``inputs`` are the commands and x ends with the actuators.
@@ -201,9 +232,9 @@ def model_rhs(kind, x, inputs, prm, work, dx):
         actuator_positions(x, n_body, inputs, prm, felt)
         depth = x[L.X_Z] if kind == KIND_6DOF else x[L.XL_Z]
         actuator_rates(x, n_body, depth, inputs, prm, dx)
-        ok = _body_rhs(kind, x, felt, prm, work, dx)
+        ok = _body_rhs(kind, t, x, felt, prm, water, work, dx)
     else:
-        ok = _body_rhs(kind, x, inputs, prm, work, dx)
+        ok = _body_rhs(kind, t, x, inputs, prm, water, work, dx)
     if not ok:
         return STATUS_SINGULAR
     for k in range(dx.shape[0]):
@@ -213,8 +244,9 @@ def model_rhs(kind, x, inputs, prm, work, dx):
 
 
 @kernel(inline="always")  # no call boundary: the schedule record costs nothing
-def scheduled_rhs(kind, t, t_hold, x, schedule, prm, work, inputs, dx):
-    """Evaluate the input ``schedule`` (a :class:`~hugsim.core.records.Schedule`) at t
-    (into ``inputs``), then the right-hand side."""
-    evaluate_schedules(t, t_hold, schedule, inputs)
-    return model_rhs(kind, x, inputs, prm, work, dx)
+def scheduled_rhs(kind, t, t_hold, x, forcing, prm, work, inputs, dx):
+    """Evaluate the input schedules of ``forcing`` (a
+    :class:`~hugsim.core.records.Forcing`) at t (into ``inputs``), then the right-hand
+    side in its water."""
+    evaluate_schedules(t, t_hold, forcing.schedule, inputs)
+    return model_rhs(kind, t, x, inputs, prm, forcing.water, work, dx)

@@ -14,7 +14,7 @@ MODE_LINEAR = 1
 
 
 @kernel
-def _last_knot_at_or_before(times, lo, hi, t):
+def last_knot_at_or_before(times, lo, hi, t):
     """Largest k in [lo, hi) with times[k] <= t (lo if t is before every knot)."""
     if t < times[lo]:
         return lo
@@ -41,9 +41,9 @@ def evaluate_schedules(t, t_hold, schedule, out):
     for c in range(out.shape[0]):
         lo, hi = offsets[c], offsets[c + 1]
         if modes[c] == MODE_PREVIOUS:
-            out[c] = values[_last_knot_at_or_before(times, lo, hi, t_hold)]
+            out[c] = values[last_knot_at_or_before(times, lo, hi, t_hold)]
             continue
-        k = _last_knot_at_or_before(times, lo, hi, t)
+        k = last_knot_at_or_before(times, lo, hi, t)
         if k == hi - 1 or t <= times[lo]:
             out[c] = values[k]
         else:

@@ -170,17 +170,19 @@ def run_compiled(job, runs, x0, col, bar, n_threads, show):
         *ints, np.full(n_runs, math.nan), np.full(n_runs, math.nan),
         *[np.zeros(n_runs, dtype=np.int64) for _ in range(3)],
         np.full((n_runs, n_states), math.nan), np.full((n_runs, n_states), math.nan),
-        np.full((n_runs, _batch.N_METRICS), math.nan))
-    traj = col.trajectory if col.trajectory is not None else \
-        np.empty((0, setup.span.grid.size, n_states))
+        np.full((n_runs, _batch.N_METRICS), math.nan),
+        col.trajectory if col.trajectory is not None else
+        np.empty((0, setup.span.grid.size, n_states)))
+    stored = results.trajectories.shape[0] > 0
     threads = numba.get_num_threads() if n_threads is None else \
         max(1, min(int(n_threads), numba.config.NUMBA_NUM_THREADS))
 
     def integrate(a, b):  # in run_halting's thread: numba's thread count is per thread
         numba.set_num_threads(threads)
+        part = BatchResults(*(field[a:b] for field in results[:-1]),
+                            results.trajectories[a:b] if stored else results.trajectories)
         _batch.integrate_many(job.problem.model.kernel_kind, params[a:b], x0[a:b],
-                              active[a:b], *setup[:6], traj[a:b] if traj.shape[0] else traj,
-                              BatchResults(*(field[a:b] for field in results)))
+                              active[a:b], setup.span, *setup.forcing, *setup[2:6], part)
 
     ran, interrupted = 0, False
     block = n_runs if not show else max(4 * threads, math.ceil(n_runs / 100))

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.trim import OperatingPoint, TrimError, trim_glide, trim_level_flight
-from ..model import GliderModel
-from ..params import load_vehicle
+from ..model import GliderModel, ballasted
+from ..params import Vehicle, load_vehicle
 from .spec import (
     GlideLeg,
     Leg,
@@ -82,11 +82,22 @@ def plan_mission(mission: Mission | str | Path, model: GliderModel | None = None
     if model is None:
         vehicle = load_vehicle(mission.vehicle, allow_unphysical=allow_unphysical)
         try:
-            model = GliderModel(vehicle, mission.kind)
+            model = mission_model(mission, vehicle)
         except ValueError as exc:
             raise MissionFileError(f"{where}: model = {mission.kind!r}: {exc}") from None
     return MissionPlan(mission, model, tuple(
         _plan_leg(model, leg, index, where) for index, leg in enumerate(mission.legs, 1)))
+
+
+def mission_model(mission: Mission, vehicle: Vehicle) -> GliderModel:
+    """The mission's vehicle as its model kind in its environment, with gsw's gravity at
+    the start position; with ``ballast_depth_m``, ballasted neutral at that depth in the
+    environment's water (:func:`hugsim.model.ballasted`)."""
+    sea, place = mission.sea(), mission.place
+    gravity = place.gravity_ms2() if place.located else None
+    if mission.ballast_depth_m is not None:
+        vehicle = ballasted(vehicle, sea, mission.ballast_depth_m, gravity_ms2=gravity)
+    return GliderModel(vehicle, mission.kind, environment=sea, gravity_ms2=gravity)
 
 
 def _plan_leg(model: GliderModel, leg: Leg, index: int, where: str) -> LegPlan:
@@ -94,14 +105,16 @@ def _plan_leg(model: GliderModel, leg: Leg, index: int, where: str) -> LegPlan:
     if isinstance(leg, GlideLeg):
         fields = (f"glide_angle_deg = {leg.glide_angle_deg!r}, "
                   f"speed_ms = {leg.speed_ms!r}")
+        # each half trimmed where the water works against it most: the dive at the bottom
+        # turn (the densest water it meets), the climb at the top turn (the lightest)
         dive = _trim(at, f"{fields}: the dive", trim_glide, model, -leg.glide_angle_deg,
-                     leg.speed_ms)
+                     leg.speed_ms, depth_m=leg.bottom_depth_m)
         climb = _trim(at, f"{fields}: the climb", trim_glide, model, leg.glide_angle_deg,
-                      leg.speed_ms)
+                      leg.speed_ms, depth_m=leg.top_depth_m)
         return LegPlan(index, leg, dive=dive, climb=climb)
     if isinstance(leg, PropelledLeg):
         level = _trim(at, f"speed_ms = {leg.speed_ms!r}: the level flight", trim_level_flight,
-                      model, leg.speed_ms, pitch_control="elevator")
+                      model, leg.speed_ms, pitch_control="elevator", depth_m=leg.depth_m)
         return LegPlan(index, leg, level=level)
     commands = dict.fromkeys(model.input_names, 0.0)
     if isinstance(leg, SurfaceLeg):

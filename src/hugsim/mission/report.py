@@ -56,6 +56,11 @@ def mission_report(flown, extra_rows: Sequence[tuple[str, str]] = ()) -> str:
     if s["horizontal_distance_m"] is not None:
         totals += [("depth range", "{:.2f} .. {:.2f} m".format(*s["depth_range_m"])),
                    ("horizontal distance", f"{s['horizontal_distance_m']:.2f} m")]
+    margin = s.get("buoyancy_margin")
+    if margin:
+        totals.append(("buoyancy margin", (
+            f"{margin['climb_N']:+.3g} N to climb, {margin['dive_N']:+.3g} N to dive at the "
+            f"deepest point ({margin['depth_m']:.1f} m, {margin['density_kgm3']:.2f} kg/m^3)")))
     if s.get("energy"):
         en = s["energy"]
         per = ", ".join(f"{k} {v / 3600.0:.3g}" for k, v in en["energy_J"].items())

@@ -305,7 +305,20 @@ class MissionResult:
         out = self.result.summary()
         out["mission"] = self.mission.name
         out["legs"] = self.legs
+        out["buoyancy_margin"] = self.buoyancy_margin()
         return out
+
+    def buoyancy_margin(self) -> dict | None:
+        """At the deepest point of the run: the net buoyancy [N] with the buoyancy engine
+        fully out (positive: it can still climb) and fully in (negative: it can still
+        dive), and the water's density there."""
+        if not len(self.result.t):
+            return None
+        model = self.result.model
+        z = float(np.max(self.result.state("z")))
+        lo, hi = model.input_limits()["buoyancy_change"]
+        return {"depth_m": z, "density_kgm3": model.density_at(z),
+                "climb_N": model.net_buoyancy_N(z, hi), "dive_N": model.net_buoyancy_N(z, lo)}
 
     def report(self, extra_rows=()) -> str:
         """What ``hugsim mission`` prints (:func:`hugsim.mission.report.mission_report`)."""
@@ -342,7 +355,8 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
     mission = plan.mission
     trim_model = plan.model
     model = GliderModel(trim_model.vehicle, trim_model.kind, actuators=True, free_surface=True,
-                        current_ms=mission.current_ms)
+                        current_ms=mission.current_ms, environment=trim_model.environment,
+                        gravity_ms2=trim_model.gravity_ms2)
     stepper = HoldStepper(model, rtol=rtol, atol=atol, backend=backend)
     names = model.state_names
     body = np.zeros(model.n_body_states)
@@ -392,6 +406,7 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
         t=np.array(ts), states=np.array(xs).reshape(len(ts), model.n_states),
         inputs=np.array(us).reshape(len(ts), model.n_inputs), model=model,
         outcome=outcome, t_final=float(t), x_final=np.array(x), scenario=mission,
+        place=mission.place,
         solver=dict(method="RK45", backend=backend, rtol=rtol, atol=atol,
                     sample_s=dt, controller="mission legs, zero-order hold"),
         extra_variables={

@@ -15,6 +15,12 @@ A mission file::
     max_duration_s = 86400.0       # safety stop [s]
     seafloor_depth_m = 60.0        # sea-floor depth, needed by any min_altitude_m
     current_ms = [0.1, 0.0, 0.0]   # constant current (north, east, down) [m/s], default none
+    environment = "north-sea-summer"   # the sea: a built-in, a file or an [environment]
+                                   # table (docs/environment.md); default: the vehicle's water
+    ballast_depth_m = 30.0         # ballast the vehicle neutral at this depth in that water
+    start_time = "2014-08-20T06:00:00Z"   # place and time of the start (UTC, WGS84)
+    start_latitude_deg = 56.0
+    start_longitude_deg = 3.0
 
     [initial]
     depth_m = 0.0
@@ -43,6 +49,7 @@ from pathlib import Path
 from typing import Any
 
 from ..checks import is_finite_number, shown, too_long_name
+from ..environment import Environment, Place, load_environment
 from ..errors import UserError
 from ..files import builtin_dir, builtin_names, read_toml, resolve_builtin
 from ..limits import check
@@ -50,6 +57,7 @@ from ..model import MODEL_KINDS, check_current
 from ..params import preset_names
 
 _MISSION_DIR = "data/missions"
+MAX_SAMPLE_S = 600.0  # the mission logic's slowest sample period [s]
 LEG_MODES = ("glide", "propelled", "surface", "drift")
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 
@@ -142,15 +150,40 @@ class Mission:
     max_duration_s: float = 86400.0
     seafloor_depth_m: float | None = None
     current_ms: tuple = (0.0, 0.0, 0.0)
+    environment: str | dict | None = None
+    ballast_depth_m: float | None = None
+    start_time: str | None = None
+    start_latitude_deg: float | None = None
+    start_longitude_deg: float | None = None
     initial: InitialConditions = InitialConditions()
     source: str = ""
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        out = dataclasses.asdict(dataclasses.replace(self, environment=None))
+        env = self.environment
+        out["environment"] = env.name or env.summary() if isinstance(env, Environment) \
+            else env
+        return out
+
+    @property
+    def place(self) -> Place:
+        """Where and when the mission starts."""
+        return Place.from_table({k: getattr(self, k) for k in PLACE_KEYS
+                                 if getattr(self, k) is not None}, file_label(self.source))
+
+    def sea(self) -> Environment | None:
+        """The mission's environment, loaded (None: the vehicle's uniform water)."""
+        if self.environment is None:
+            return None
+        base = Path(self.source).parent if self.source else None
+        return load_environment(self.environment, f"{file_label(self.source)}: environment",
+                                base)
 
 
+PLACE_KEYS = ("start_time", "start_latitude_deg", "start_longitude_deg")
 _TOP_KEYS = ("name", "description", "vehicle", "model", "sample_s", "max_duration_s",
-             "seafloor_depth_m", "current_ms", "initial", "legs")
+             "seafloor_depth_m", "current_ms", "environment", "ballast_depth_m", *PLACE_KEYS,
+             "initial", "legs")
 _INITIAL_KEYS = tuple(f.name for f in dataclasses.fields(InitialConditions))
 
 
@@ -235,13 +268,32 @@ def mission_from_dict(data: dict, *, source: str = "") -> Mission:
         raise MissionFileError(f"{where}: no legs: a mission needs at least one [[legs]] table")
     legs = tuple(_leg_from_dict(table, i, where) for i, table in enumerate(legs_data, 1))
     top = {k: data[k] for k in ("description", "sample_s", "max_duration_s",
-                                "seafloor_depth_m", "current_ms") if k in data}
+                                "seafloor_depth_m", "current_ms", "ballast_depth_m")
+           if k in data}
+    top.update(_environment(data, source, where))
+    top.update({k: v for k, v in Place.from_table(data, where).to_attrs().items()
+                if k in PLACE_KEYS})
     if "model" in data:
         top["kind"] = data["model"]
     mission = Mission(name=name, vehicle=vehicle, legs=legs,
                       initial=InitialConditions(**initial), source=source, **top)
     check_mission(mission)
     return mission
+
+
+def _environment(data: dict, source: str, where: str) -> dict:
+    """``environment``: a built-in name, a file (relative to the mission's folder) or a
+    table."""
+    if "environment" not in data:
+        return {}
+    spec = data["environment"]
+    if not isinstance(spec, str | dict):
+        raise MissionFileError(f"{where}: environment = {shown(spec)} must be a built-in "
+                               "environment's name, an environment file or a table")
+    if isinstance(spec, str) and spec.endswith(".toml") and source \
+            and not Path(spec).is_absolute():
+        spec = str(Path(source).parent / spec)
+    return {"environment": spec}
 
 
 def _unknown_keys(table: dict, allowed, where: str, prefix: str) -> None:
@@ -334,6 +386,10 @@ def check_mission(mission: Mission) -> None:
         raise MissionFileError(f"{where}: model = {m.kind!r} is not one of "
                                f"{', '.join(MODEL_KINDS)}")
     _number(where, "sample_s", m.sample_s, low=0, strict=True, unit=" [s]")
+    if m.sample_s > MAX_SAMPLE_S:
+        raise MissionFileError(f"{where}: sample_s = {m.sample_s!r} must be at most "
+                               f"{MAX_SAMPLE_S:g} s: the legs decide their phase once per "
+                               "sample, and a glide's half-cycle takes minutes")
     _number(where, "max_duration_s", m.max_duration_s, low=0, strict=True, unit=" [s]")
     if m.sample_s > m.max_duration_s:
         raise MissionFileError(f"{where}: sample_s = {m.sample_s!r} is longer than "
@@ -350,6 +406,12 @@ def check_mission(mission: Mission) -> None:
         check_current(m.current_ms, m.kind)
     except ValueError as exc:
         raise MissionFileError(f"{where}: {exc}") from None
+    _number(where, "ballast_depth_m", m.ballast_depth_m, low=0, optional=True, unit=" [m]")
+    if m.ballast_depth_m is not None and m.environment is None:
+        raise MissionFileError(f"{where}: ballast_depth_m = {m.ballast_depth_m!r} ballasts the "
+                               "vehicle for an environment's water: give environment too")
+    m.place  # noqa: B018  (checks the start fields)
+    m.sea()  # noqa: B018  (a bad environment is reported when the mission is read)
     floor = m.seafloor_depth_m
     init = m.initial
     if not isinstance(init, InitialConditions):

@@ -110,6 +110,15 @@ class Hydrostatics:
                                        "setting", check="> 0", kernel="P_VOLUME")
     cb_m: tuple[float, float, float] = param("m", "centre of buoyancy (body frame)",
                                              kernel=("P_XB", "P_YB", "P_ZB"))
+    # the hull's volume V0 (1 - epsilon p + alpha_T (T - T0)) (Merckelbach et al. 2019):
+    # in a water column, at sea pressure p and in-situ temperature T; 0, 0: a rigid hull
+    compressibility_per_Pa: float = param("1/Pa", "hull compressibility epsilon", default=0.0,
+                                          check=">= 0", kernel="P_HULL_COMPRESSIBILITY")
+    thermal_expansion_per_K: float = param("1/K", "hull thermal expansion alpha_T",
+                                           default=0.0, kernel="P_HULL_EXPANSION")
+    reference_temperature_C: float = param("degC", "temperature T0 at which the hull "
+                                           "displaces displaced_volume_m3", default=10.0,
+                                           kernel="P_HULL_T0")
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,112 @@
+"""The sea a run happens in: a water column (TEOS-10 through gsw), currents over depth and
+time, and the place and time the run starts.
+
+* :class:`WaterColumn`: in-situ density, temperature and sea pressure over depth, from
+  temperature and salinity profiles (gsw), a density profile, or a uniform value.
+* :class:`CurrentTable`: the current (north, east, down) over time and depth.
+* :class:`Environment`: the two together, as a :class:`~hugsim.GliderModel` takes them
+  (``GliderModel(vehicle, environment=...)``); packed once into the kernels' tables.
+* :class:`Place`: the start time (UTC) and position that place a run's NED track and
+  clock on the Earth (absolute time, latitude and longitude in the results).
+* :func:`load_environment`: an environment file, a built-in name or an ``[environment]``
+  table of a scenario or mission.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..checks import shown
+from ..core.records import Water
+from ..files import builtin_names, read_toml, resolve_builtin
+from .column import WaterColumn
+from .current import MAX_CURRENT_MS, CurrentTable
+from .errors import EnvironmentConfigError
+from .place import Place
+
+ENVIRONMENT_KEYS = ("name", "description", "water", "current")
+
+
+@dataclass(frozen=True)
+class Environment:
+    """A water column and a current table; either may be None (the vehicle's uniform
+    water, the model's constant current)."""
+
+    water: WaterColumn | None = None
+    current: CurrentTable | None = None
+    name: str = ""
+    description: str = ""
+
+    def pack(self) -> Water:
+        """The kernels' :class:`~hugsim.core.records.Water` record (contiguous float64)."""
+        empty = np.empty(0)
+        w, c = self.water, self.current
+        column = (w.depth_m, w.density_kgm3, w.temperature_C, w.pressure_Pa) if w else \
+            (empty,) * 4
+        table = (c.times_s, c.depth_m, c.velocity_ms) if c else \
+            (empty, empty, np.empty((0, 0, 3)))
+        return Water(*(np.ascontiguousarray(a, dtype=float) for a in column + table))
+
+    def density_at(self, depth_m, default_kgm3: float):
+        """In-situ density [kg/m^3] at ``depth_m``; ``default_kgm3`` without a column."""
+        return self.water.at(depth_m)[0] if self.water else default_kgm3 + 0.0 * depth_m
+
+    def summary(self) -> str:
+        """One line for result files: the environment's name, or what it holds."""
+        if self.name:
+            return self.name
+        parts = [f"water: {self.water.source}" if self.water else "water: the vehicle's",
+                 f"current: {self.current.source}" if self.current else "current: constant"]
+        return "; ".join(parts)
+
+
+UNIFORM = Environment()
+
+
+def load_environment(spec, where: str = "environment", base_dir: Path | None = None
+                     ) -> Environment:
+    """An environment from a table (``water`` and ``current`` sub-tables), a file path or
+    the name of a built-in environment (:func:`builtin_environments`)."""
+    if isinstance(spec, Environment):
+        return spec
+    if isinstance(spec, str | Path):
+        path = resolve_builtin(spec if base_dir is None or Path(spec).is_absolute()
+                               or not (Path(base_dir) / spec).exists()
+                               else Path(base_dir) / spec,
+                               "data/environments", "environment", EnvironmentConfigError)
+        data = read_toml(path, EnvironmentConfigError)
+        return _from_table(data, str(path), path.parent)
+    if not isinstance(spec, Mapping):
+        raise EnvironmentConfigError(f"{where} = {shown(spec)} must be a table, a file or "
+                                     f"a built-in name ({', '.join(builtin_environments())})")
+    return _from_table(spec, where, base_dir)
+
+
+def _from_table(data: Mapping, where: str, base_dir: Path | None) -> Environment:
+    unknown = sorted(set(data) - set(ENVIRONMENT_KEYS))
+    if unknown:
+        raise EnvironmentConfigError(f"{where}: unknown field(s) {', '.join(unknown)} "
+                                     f"(allowed: {', '.join(ENVIRONMENT_KEYS)})")
+    for key in ("name", "description"):
+        if not isinstance(data.get(key, ""), str):
+            raise EnvironmentConfigError(f"{where}: {key} = {shown(data[key])} must be a "
+                                         "string")
+    water = WaterColumn.from_table(data["water"], f"{where}: water", base_dir) \
+        if "water" in data else None
+    current = CurrentTable.from_table(data["current"], f"{where}: current", base_dir) \
+        if "current" in data else None
+    return Environment(water, current, data.get("name", ""), data.get("description", ""))
+
+
+def builtin_environments() -> list[str]:
+    """Names of the environments shipped with hugsim (``src/hugsim/data/environments``)."""
+    return builtin_names("data/environments")
+
+
+__all__ = ["MAX_CURRENT_MS", "UNIFORM", "CurrentTable", "Environment",
+           "EnvironmentConfigError", "Place", "WaterColumn", "builtin_environments",
+           "load_environment"]
