@@ -7,10 +7,12 @@ xarray Dataset with CF-style attributes, netCDF, CSV and a summary dictionary.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +34,7 @@ from .outcome import Outcome
 _X, _Y, _Z, _PHI, _THETA, _PSI, _U, _V, _W = (STATE_NAMES_6DOF.index(n) for n in (
     "x", "y", "z", "phi", "theta", "psi", "u", "v", "w"))
 # CF-style unit strings for the model's unit labels
-CF_UNITS = {"m/s": "m s-1", "rad/s": "rad s-1"}
+CF_UNITS = {"m/s": "m s-1", "rad/s": "rad s-1", "deg": "degree", "": "1"}
 
 OUTPUTS = {
     # name: (units, long name)
@@ -315,6 +317,7 @@ class SimResult:
             "Conventions": "CF-1.10",
             "title": f"hugsim run of {getattr(self.scenario, 'name', 'a user scenario')}",
             "source": f"hugsim {__version__}",
+            "history": f"{_utc_now()} simulated by hugsim {__version__}",
             "frame": "NED earth frame (z down), body frame x forward y starboard z down",
             "vehicle": self.vehicle.name,
             "model": self.model.kind,
@@ -329,8 +332,8 @@ class SimResult:
             "valid_result": int(self.valid),
             "t_final_s": float(self.t_final),
             "solver": json.dumps(self.solver),
-            "vehicle_parameters_json": json.dumps(jsonable(self.vehicle.to_dict())),
-            "scenario_json": json.dumps(jsonable(self.scenario.to_dict())
+            "vehicle_parameters_json": json.dumps(portable(jsonable(self.vehicle.to_dict()))),
+            "scenario_json": json.dumps(portable(jsonable(self.scenario.to_dict()))
                                         if self.scenario is not None else None),
         }
         return data, time_attrs, global_attrs
@@ -357,8 +360,10 @@ class SimResult:
             f.attrs.update(global_attrs)
             for name, values, attrs in [("time", self.t, time_attrs)] + [
                     (n, v, a) for n, (v, a) in data.items()]:
-                var = f.create_variable(name, ("time",), "f8")
-                var[:] = np.asarray(values, dtype=float)
+                values = np.asarray(values)  # integers (flags, counters) keep their type
+                dtype = values.dtype if values.dtype.kind in "iu" else np.float64
+                var = f.create_variable(name, ("time",), dtype)
+                var[:] = values.astype(dtype)
                 var.attrs.update(attrs)
         return path
 
@@ -452,6 +457,29 @@ def _energy_summary(result) -> dict | None:
         return None
     from .energy import energy_budget
     return energy_budget(result).summary()
+
+
+def _utc_now() -> str:
+    return datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def portable(obj):
+    """A JSON-ready description without the writing machine's paths: every absolute
+    path (a vehicle or scenario file) becomes ``{"file": its name, "sha256": its
+    content's hash}`` (the name alone if the file is gone), so a result names what it was
+    made from without saying where it was."""
+    if isinstance(obj, dict):
+        return {k: portable(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [portable(v) for v in obj]
+    if isinstance(obj, str) and len(obj) < 4096 and Path(obj).is_absolute():
+        path = Path(obj)
+        try:
+            digest = hashlib.sha256(path.read_bytes()).hexdigest()
+        except OSError:
+            return {"file": path.name}
+        return {"file": path.name, "sha256": digest}
+    return obj
 
 
 def jsonable(obj):

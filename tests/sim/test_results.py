@@ -135,7 +135,7 @@ def test_to_xarray_variables_units_and_attributes(glide):
     assert units["theta"] == "rad" and units["q"] == "rad s-1"
     assert units["u"] == units["w"] == units["speed"] == "m s-1"
     assert units["input_elevator"] == "rad" and units["input_buoyancy_change"] == "N"
-    assert units["angle_of_attack_deg"] == "deg"
+    assert units["angle_of_attack_deg"] == "degree"  # UDUNITS' spelling (CF 3.1)
     assert ds["depth"].attrs["positive"] == "down"
     for k, name in enumerate(LONG):
         np.testing.assert_array_equal(ds[name].values, glide.states[:, k])
@@ -147,6 +147,11 @@ def test_to_xarray_variables_units_and_attributes(glide):
     vehicle = json.loads(ds.attrs["vehicle_parameters_json"])
     assert vehicle["rigid_body"]["mass_kg"] == 70.2
     assert json.loads(ds.attrs["scenario_json"])["name"] == "paper-glide"
+    # the files it came from by name and content, not by the writing machine's path
+    source = vehicle["source"]
+    assert source["file"] == "hug-consistent.toml" and len(source["sha256"]) == 64
+    assert json.loads(ds.attrs["scenario_json"])["source"]["file"] == "paper-glide.toml"
+    assert "simulated by hugsim" in ds.attrs["history"]
 
 
 def test_netcdf_round_trip(glide, tmp_path):

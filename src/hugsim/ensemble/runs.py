@@ -21,7 +21,7 @@ from ..outcome import Outcome, StopReason
 from ..params import validate_vehicle
 from ..params.schema import section_named
 from ..problem import Problem
-from ..results import CF_UNITS, jsonable
+from ..results import CF_UNITS, jsonable, portable
 from ..solve import solve
 from ..solvers import RK4, Dopri5, Scipy
 from .common import REASONS, RUN_STATUSES
@@ -234,7 +234,7 @@ def _parameter_units(path: str) -> str | None:
     if p.section == "damping":
         return None  # each term has units of its own (force per velocity, per velocity^2)
     unit = next(f.unit for f in section_named(p.section).fields if f.key == p.field)
-    return {"deg": "degree", "": "1"}.get(unit, unit)
+    return CF_UNITS.get(unit, unit)
 
 
 def dataset(col: Collector, *, vehicle, kind, runs, state_names, state_units, grid_t,
@@ -306,7 +306,7 @@ def dataset(col: Collector, *, vehicle, kind, runs, state_names, state_units, gr
         "complete": int(finished.all()),
         "n_finished": int(finished.sum()),
         "worker_deaths_json": json.dumps(col.worker_deaths),
-        "vehicle_parameters_json": json.dumps(jsonable(vehicle.to_dict())),
+        "vehicle_parameters_json": json.dumps(portable(jsonable(vehicle.to_dict()))),
         **attrs,
     }
     return ds

@@ -214,7 +214,7 @@ def sweep_from_config(path: str | Path):
 
 
 def _config_attrs(path, scenario, seed) -> dict:
-    return dict(sweep_config=str(path), scenario=scenario.name if scenario else "none",
+    return dict(sweep_config=Path(path).name, scenario=scenario.name if scenario else "none",
                 seed="none" if seed is None else int(seed))
 
 

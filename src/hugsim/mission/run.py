@@ -410,11 +410,12 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
         solver=dict(method="RK45", backend=backend, rtol=rtol, atol=atol,
                     sample_s=dt, controller="mission legs, zero-order hold"),
         extra_variables={
-            "leg": (leg_arr.astype(float), {"units": "1", "long_name": "mission leg (1-based)",
-                                            "hugsim_kind": "mission"}),
-            "phase": (phase_arr.astype(float), {
-                "units": "1", "long_name": "mission phase", "hugsim_kind": "mission",
-                "flag_values": list(range(len(PHASES))), "flag_meanings": " ".join(PHASES)}),
+            "leg": (leg_arr.astype(np.int32), {"long_name": "mission leg (1-based)",
+                                               "hugsim_kind": "mission"}),
+            "phase": (phase_arr.astype(np.int8), {
+                "long_name": "mission phase", "hugsim_kind": "mission",
+                "flag_values": np.arange(len(PHASES), dtype=np.int8),
+                "flag_meanings": " ".join(PHASES)}),
         })
     return MissionResult(plan, result, leg_arr, phase_arr,
                          _leg_reports(legs, plan, result, leg_arr))
