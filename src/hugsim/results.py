@@ -217,18 +217,13 @@ class SimResult:
         }
 
     def sea_variables(self) -> dict[str, tuple[np.ndarray, dict]]:
-        """The variables that place the run in the sea, {name: (values, attrs)}: the
-        absolute time ``time_utc`` (a run with a start time), ``latitude`` and
-        ``longitude`` of the NED track and the sea ``pressure`` [dbar] from gsw (a run
-        with a start position), and the in-situ ``sea_water_density`` at the vehicle (a
-        run in a water column)."""
+        """The variables that place the run in the sea, {name: (values, attrs)}:
+        ``latitude`` and ``longitude`` of the NED track and the sea ``pressure`` [dbar]
+        from gsw (a run with a start position), and the in-situ ``sea_water_density`` at
+        the vehicle (a run in a water column). (A start time is the epoch of ``time``.)"""
         import gsw
 
         place, s, out = self.place or Place(), self.states_6dof(), {}
-        if place.dated:
-            out["time_utc"] = (place.epoch_seconds(self.t), {
-                "units": "seconds since 1970-01-01T00:00:00Z", "calendar": "standard",
-                "standard_name": "time", "long_name": "time (UTC)"})
         if place.located:
             lat, lon = place.geodetic(s[:, _X], s[:, _Y])
             out["latitude"] = (lat, {"units": "degrees_north", "standard_name": "latitude",
@@ -311,13 +306,12 @@ class SimResult:
             data[name] = (values, attrs)
         data.update(self.sea_variables())
         data.update(self.extra_variables)
-        time_attrs = {"units": "s", "long_name": "time since the start of the run",
-                      "standard_name": "time", "axis": "T"}
+        time_attrs = cf_time_attrs(self.place)
         global_attrs = {
             "Conventions": "CF-1.10",
             "title": f"hugsim run of {getattr(self.scenario, 'name', 'a user scenario')}",
             "source": f"hugsim {__version__}",
-            "history": f"{_utc_now()} simulated by hugsim {__version__}",
+            "history": history_line("simulated"),
             "frame": "NED earth frame (z down), body frame x forward y starboard z down",
             "vehicle": self.vehicle.name,
             "model": self.model.kind,
@@ -459,8 +453,26 @@ def _energy_summary(result) -> dict | None:
     return energy_budget(result).summary()
 
 
-def _utc_now() -> str:
-    return datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+NOMINAL_EPOCH = "1970-01-01T00:00:00Z"
+
+
+def cf_time_attrs(place: Place | None) -> dict:
+    """CF attributes of a run's ``time`` (seconds from its start): the start time is the
+    epoch (CF 4.4), so a dated run's times decode to UTC instants; a run without one gets
+    the nominal epoch 1970-01-01T00:00:00Z, and says so."""
+    start = place.to_attrs().get("start_time") if place is not None and place.dated else None
+    attrs = {"units": f"seconds since {start or NOMINAL_EPOCH}", "calendar": "standard",
+             "standard_name": "time", "axis": "T",
+             "long_name": "time, from the start of the run"}
+    if start is None:
+        attrs["comment"] = ("the run has no start time (start_time): the epoch is nominal "
+                            "and the values are the seconds from the run's start")
+    return attrs
+
+
+def history_line(what: str) -> str:
+    """A CF ``history`` entry: when (UTC) and by which hugsim the file was made."""
+    return f"{datetime.now(UTC).strftime('%Y-%m-%dT%H:%M:%SZ')} {what} by hugsim {__version__}"
 
 
 def portable(obj):

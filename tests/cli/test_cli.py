@@ -66,7 +66,7 @@ def test_run_paper_thruster(cli, workdir):
     assert u_csv.max() == pytest.approx(summary["max_surge_speed_ms"], rel=1e-9)
     assert t_csv[np.argmax(u_csv)] == pytest.approx(summary["time_of_max_surge_speed_s"])
     assert t_csv[-1] == pytest.approx(200.0)
-    with xr.open_dataset(folder / "run.nc", engine="h5netcdf") as ds:
+    with xr.open_dataset(folder / "run.nc", engine="h5netcdf", decode_times=False) as ds:
         assert ds.attrs["status"] == "completed" and ds.attrs["valid_result"] == 1
         np.testing.assert_allclose(ds["u"].values, u_csv, rtol=1e-9)
     # the printed table
@@ -144,7 +144,7 @@ def test_printed_vehicle_with_allow_unphysical_diverges(cli, workdir):
     assert summary["t_final_s"] < 1000.0
     t = _csv_column(folder / "run.csv", "time [s]")
     assert t[-1] <= summary["t_final_s"]
-    with xr.open_dataset(folder / "run.nc", engine="h5netcdf") as ds:
+    with xr.open_dataset(folder / "run.nc", engine="h5netcdf", decode_times=False) as ds:
         assert ds.attrs["status"] == "diverged" and ds.attrs["valid_result"] == 0
 
 

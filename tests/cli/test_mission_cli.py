@@ -79,7 +79,7 @@ def test_summary_legs_energy_adds_up_to_the_total(summary):
 
 def test_netcdf_and_csv_have_leg_and_phase(survey, summary):
     folder = survey[3] / "results" / SURVEY
-    with xr.open_dataset(folder / "run.nc", engine="h5netcdf") as ds:
+    with xr.open_dataset(folder / "run.nc", engine="h5netcdf", decode_times=False) as ds:
         n = ds.sizes["time"]
         assert ds["leg"].shape == ds["phase"].shape == ds["time"].shape == (n,)
         leg, phase = ds["leg"].values, ds["phase"].values
@@ -89,7 +89,7 @@ def test_netcdf_and_csv_have_leg_and_phase(survey, summary):
     assert set(phase) <= set(range(len(PHASES)))
     # the first sample of each leg is at its start time
     starts = [entry["start_s"] for entry in summary["legs"]]
-    with xr.open_dataset(folder / "run.nc", engine="h5netcdf") as ds:
+    with xr.open_dataset(folder / "run.nc", engine="h5netcdf", decode_times=False) as ds:
         t = ds["time"].values
     first = [t[np.argmax(leg == k)] for k in range(1, len(starts) + 1)]
     np.testing.assert_allclose(first, starts)
@@ -189,7 +189,7 @@ def test_diverged_mission_exits_1_with_its_data_written(cli, workdir, monkeypatc
     assert s["status"] == "diverged" and s["valid"] is False
     assert len(s["legs"]) == 1 and s["legs"][0]["end_s"] == pytest.approx(100.0)
     assert {"run.nc", "run.csv", "mission.png"} <= {p.name for p in (workdir / "div").iterdir()}
-    with xr.open_dataset(workdir / "div" / "run.nc", engine="h5netcdf") as ds:
+    with xr.open_dataset(workdir / "div" / "run.nc", engine="h5netcdf", decode_times=False) as ds:
         # samples 0, 1, ..., 100 s: the last one is the state the failed step started from
         assert ds.attrs["valid_result"] == 0 and ds["time"].values[-1] == 100.0
 

@@ -53,10 +53,10 @@ def test_a_10_km_northward_drift_from_60n_moves_latitude_by_the_geodesic_amount(
     # the netCDF's absolute time decodes to the right UTC instants
     result.to_netcdf(tmp_path / "run.nc")
     with xr.open_dataset(tmp_path / "run.nc") as ds:
-        assert ds["time_utc"].dtype.kind == "M"
+        assert ds["time"].dtype.kind == "M"  # time: seconds since the start time
         start = datetime(2014, 9, 1, 10, tzinfo=UTC).timestamp()
         expected = (np.array(start + result.t) * 1e6).astype("int64").astype("datetime64[us]")
-        assert np.all(np.abs(ds["time_utc"].values.astype("datetime64[us]") - expected)
+        assert np.all(np.abs(ds["time"].values.astype("datetime64[us]") - expected)
                       <= np.timedelta64(1, "us"))
         assert ds["latitude"].attrs["units"] == "degrees_north"
         assert ds["pressure"].attrs["units"] == "dbar"

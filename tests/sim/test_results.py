@@ -113,7 +113,7 @@ def test_a_run_diverged_at_t0_can_still_be_exported(hug_long, tmp_path):
     json.dumps(s)
     assert {k: len(v) for k, v in r.outputs().items()} == dict.fromkeys(r.outputs(), 0)
     r.to_netcdf(tmp_path / "run.nc")
-    with xr.open_dataset(tmp_path / "run.nc", engine="h5netcdf") as ds:
+    with xr.open_dataset(tmp_path / "run.nc", engine="h5netcdf", decode_times=False) as ds:
         assert ds.sizes["time"] == 0 and ds.attrs["status"] == "diverged"
     r.to_csv(tmp_path / "run.csv")
     assert (tmp_path / "run.csv").read_text().startswith("time [s],")
@@ -125,7 +125,9 @@ def test_a_run_diverged_at_t0_can_still_be_exported(hug_long, tmp_path):
 def test_to_xarray_variables_units_and_attributes(glide):
     ds = glide.to_xarray()
     assert ds.sizes["time"] == len(glide.t)
-    assert ds["time"].attrs["units"] == "s"
+    # seconds from the start; a run without a start time has the nominal epoch (CF 4.4)
+    assert ds["time"].attrs["units"] == "seconds since 1970-01-01T00:00:00Z"
+    assert "nominal" in ds["time"].attrs["comment"]
     np.testing.assert_array_equal(ds["time"].values, glide.t)
     for name, var in ds.data_vars.items():
         assert var.attrs.get("units"), name
@@ -157,7 +159,7 @@ def test_to_xarray_variables_units_and_attributes(glide):
 def test_netcdf_round_trip(glide, tmp_path):
     path = glide.to_netcdf(tmp_path / "run.nc")
     original = glide.to_xarray()
-    with xr.open_dataset(path, engine="h5netcdf") as ds:
+    with xr.open_dataset(path, engine="h5netcdf", decode_times=False) as ds:
         ds = ds.load()
     assert set(ds.variables) == set(original.variables)
     for name in original.variables:
@@ -237,5 +239,5 @@ def test_netcdf_written_without_xarray_reads_back_as_the_dataset(hug_long, tmp_p
     from hugsim import Inputs, simulate
     r = simulate(hug_long, Inputs(thrust=0.5, buoyancy_change=-0.5), 50.0, dt_s=0.5)
     path = r.to_netcdf(tmp_path / "run.nc")
-    with xr.open_dataset(path, engine="h5netcdf") as ds:
+    with xr.open_dataset(path, engine="h5netcdf", decode_times=False) as ds:
         xr.testing.assert_identical(ds.load(), r.to_xarray())

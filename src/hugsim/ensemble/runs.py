@@ -21,7 +21,7 @@ from ..outcome import Outcome, StopReason
 from ..params import validate_vehicle
 from ..params.schema import section_named
 from ..problem import Problem
-from ..results import CF_UNITS, jsonable, portable
+from ..results import CF_UNITS, cf_time_attrs, history_line, jsonable, portable
 from ..solve import solve
 from ..solvers import RK4, Dopri5, Scipy
 from .common import REASONS, RUN_STATUSES
@@ -285,15 +285,18 @@ def dataset(col: Collector, *, vehicle, kind, runs, state_names, state_units, gr
             ("n_samples", col.n_samples, "output samples written (grid points up to the stop)")):
         data[name] = ("run", values, {"units": "1", "long_name": long_name})
     if col.trajectory is not None:
-        coords["time"] = ("time", grid_t, {"units": "s", "standard_name": "time", "axis": "T",
-                                           "long_name": "time since the start of the run"})
+        coords["time"] = ("time", grid_t, cf_time_attrs(None))
         data["trajectory"] = (("run", "time", "state"), col.trajectory, {
             "long_name": "states on the output grid (NaN after the run stopped)",
             "state_long_names": ", ".join(STATE_LONG_NAMES[n] for n in state_names)})
     ds = xr.Dataset(data, coords=coords)
+    for name in ds.coords:  # CF 2.5.1: a coordinate has no fill value
+        ds[name].encoding["_FillValue"] = None
     counts = {s: int(np.sum(status == s)) for s in RUN_STATUSES}
     ds.attrs = {
+        "Conventions": "CF-1.10",
         "title": f"hugsim ensemble of {n_runs} runs of {vehicle.name}",
+        "history": history_line("simulated"),
         "hugsim_output": ENSEMBLE_OUTPUT,
         "source": f"hugsim {__version__}",
         "vehicle": vehicle.name,
