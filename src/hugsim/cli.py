@@ -330,9 +330,23 @@ def _add_trim_options(p) -> None:
                    help="fixed elevator [deg] (glide, straight, spiral)")
 
 
+# the commands that integrate, and so compile the kernels when numba's cache is empty
+_COMPILING_COMMANDS = ("run", "trim", "linearize", "mission", "calibrate", "sweep")
+
+
+def kernels_compiled() -> bool:
+    """Whether numba's cache holds compiled kernels for these sources (index files in
+    :data:`hugsim.core.KERNEL_CACHE_DIR`)."""
+    from . import core
+    return any(Path(core.KERNEL_CACHE_DIR).rglob("*.nbi"))
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``hugsim`` console script."""
     args = _parser().parse_args(argv)
+    if args.command in _COMPILING_COMMANDS and not kernels_compiled():
+        print("hugsim: compiling the kernels (first run after installing, about 10-30 s; "
+              "later runs load them)", file=sys.stderr)
     try:
         if args.command == "run":
             return _run(args)

@@ -35,14 +35,16 @@ def _kernel_cache_dir() -> str:
 
 
 # numba reads CACHE_DIR when a function is decorated: set it for hugsim's kernels only
+KERNEL_CACHE_DIR = _kernel_cache_dir()
 _previous = numba.config.CACHE_DIR
-numba.config.CACHE_DIR = _kernel_cache_dir()
+numba.config.CACHE_DIR = KERNEL_CACHE_DIR
 try:
     from . import (  # noqa: F401  (every kernel module, decorated under the cache above)
         actuator_dynamics,
         actuators,
         batch,
         damping,
+        environment,
         hydrostatics,
         integrate,
         jit,
