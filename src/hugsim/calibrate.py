@@ -34,7 +34,7 @@ from ._version import __version__
 from .checks import shown, typed
 from .ensemble import nominal_value, resolve_path, vary_vehicle
 from .errors import UserError, failure_text
-from .files import read_toml
+from .files import builtin_names, read_toml, resolve_builtin
 from .model import STATE_NAMES_6DOF
 from .outputs import result_file
 from .params import Vehicle, load_vehicle, validate_vehicle
@@ -43,6 +43,8 @@ from .scenario import Scenario, load_scenario, run_scenario
 
 METHODS = ("least_squares", "differential_evolution")
 DIVERGED_PENALTY = 1e3  # residual of a target whose run diverges
+
+_CALIBRATION_DIR = "data/calibration"
 
 
 class CalibrationError(UserError):
@@ -461,8 +463,9 @@ _HEAD_KEYS = {"name": "str", "description": "str", "vehicle": "str", "method": "
 
 
 def load_config(path: str | Path):
-    """(base vehicle, free parameters, targets, options) from a calibration TOML file."""
-    path = Path(path)
+    """(base vehicle, free parameters, targets, options) from a calibration TOML file or
+    the name of a built-in one (:func:`calibration_names`)."""
+    path = resolve_builtin(path, _CALIBRATION_DIR, "calibration", CalibrationError)
     data = read_toml(path, CalibrationError)
     for key in data:
         if key not in ("calibration", "free", "target"):
@@ -590,6 +593,11 @@ def _read_series(path: str, spec: Mapping, where: str) -> dict:
             raise CalibrationError(f"{where}: {path}: column {column!r}: {exc}") from None
         out[name] = (values, float(s))
     return {"t": t, "states": out}
+
+
+def calibration_names() -> list[str]:
+    """Names of the built-in calibration files (the presets' provenance)."""
+    return builtin_names(_CALIBRATION_DIR)
 
 
 def calibrate_from_config(path: str | Path) -> CalibrationResult:

@@ -209,7 +209,8 @@ def _parser() -> argparse.ArgumentParser:
                     "residuals and active bounds, and write the calibrated vehicle file with "
                     "a provenance header. Exits 1 if the fit did not converge. See "
                     "docs/reproduction.md.")
-    cal.add_argument("config", type=Path, help="calibration .toml file")
+    cal.add_argument("config", type=Path, help="calibration .toml file, or a built-in "
+                     "one by name (hug-paper-calibrated: how that preset was made)")
     cal.add_argument("-o", "--output", type=Path, metavar="OUT.toml",
                      help="vehicle file to write (default results/<name>.toml); an existing "
                           "file is replaced only if hugsim calibrate wrote it")

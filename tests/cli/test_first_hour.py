@@ -27,3 +27,14 @@ def test_commands_that_do_not_integrate_say_nothing(cli, monkeypatch, tmp_path):
     monkeypatch.setattr(hugsim.core, "KERNEL_CACHE_DIR", str(tmp_path))
     code, _, err = cli("vehicle", "list")
     assert code == 0 and NOTICE not in err
+
+
+def test_calibrate_takes_built_in_names(cli):
+    """`hugsim calibrate hug-paper-calibrated` gave a raw [Errno 2]; the built-in
+    calibration loads by name, and an unknown name lists the built-ins."""
+    from hugsim.calibrate import calibration_names, load_config
+    assert "hug-paper-calibrated" in calibration_names()
+    base, free, targets, options = load_config("hug-paper-calibrated")
+    assert base.name == "hug-consistent" and options["name"] == "hug-paper-calibrated"
+    code, _, err = cli("calibrate", "no-such-calibration")
+    assert code == 2 and "hug-paper-calibrated" in err and "Errno" not in err
