@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import os
 import re
 import sys
 import traceback
@@ -380,6 +381,9 @@ def main(argv: list[str] | None = None) -> int:
               "hugsim: interrupted (Ctrl-C); nothing was written for the unfinished job",
               file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:  # `hugsim ... | head`: the reader left; not an error of ours
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
     except Exception:
         traceback.print_exc()
         print("hugsim: internal error (a bug in hugsim; please report it with the traceback "

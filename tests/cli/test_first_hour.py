@@ -38,3 +38,31 @@ def test_calibrate_takes_built_in_names(cli):
     assert base.name == "hug-consistent" and options["name"] == "hug-paper-calibrated"
     code, _, err = cli("calibrate", "no-such-calibration")
     assert code == 2 and "hug-paper-calibrated" in err and "Errno" not in err
+
+
+def test_trim_refuses_options_its_case_ignores(cli):
+    """`hugsim trim spiral --glide-angle -25 --speed 0.3` ignored both and printed the
+    vehicle at rest as a spiral."""
+    code, _, err = cli("trim", "spiral", "--glide-angle", "-25", "--speed", "0.3")
+    assert code == 2 and "does not use --glide-angle" in err and "--speed" in err
+    code, _, err = cli("trim", "glide", "--glide-angle", "-25", "--speed", "0.25",
+                       "--buoyancy", "0.5")
+    assert code == 2 and "does not use --buoyancy" in err
+
+
+def test_trim_spiral_needs_something_that_turns_and_drives(cli):
+    code, _, err = cli("trim", "spiral")
+    assert code == 2 and "needs something that turns" in err
+    code, _, err = cli("trim", "spiral", "--rudder", "10")
+    assert code == 2 and "at rest" in err
+    code, out, _ = cli("trim", "spiral", "--rudder", "10", "--thrust", "0.5")
+    assert code == 0 and "turn rate -7.58" in out
+
+
+def test_output_into_a_closed_pipe_is_not_an_internal_error(tmp_path):
+    import subprocess
+    import sys
+    proc = subprocess.run(f"{sys.executable} -m hugsim.cli trim spiral --rudder 10 --thrust "
+                          "0.5 | head -c 1",
+                          shell=True, capture_output=True, text=True, cwd=tmp_path)
+    assert "internal error" not in proc.stderr and "Traceback" not in proc.stderr

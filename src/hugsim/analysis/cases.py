@@ -17,6 +17,20 @@ from dataclasses import dataclass
 from .trim import TrimError, trim_glide, trim_level_flight, trim_spiral, trim_straight
 
 CASES = ("glide", "level", "straight", "spiral")
+# the fields each case uses (the others must keep their defaults: an option a case would
+# ignore is an error, not a silent no-op) and the command-line option of each field
+USED = {
+    "glide": ("glide_angle_deg", "speed_ms", "thrust", "elevator_deg"),
+    "level": ("speed_ms", "pitch_control", "buoyancy_change_N", "mass_shift_m",
+              "elevator_deg"),
+    "straight": ("buoyancy_change_N", "mass_shift_m", "thrust", "elevator_deg"),
+    "spiral": ("rudder_deg", "turn_rate_degs", "buoyancy_change_N", "mass_shift_m", "thrust",
+               "elevator_deg"),
+}
+OPTIONS = {"glide_angle_deg": "--glide-angle", "speed_ms": "--speed",
+           "pitch_control": "--pitch-control", "rudder_deg": "--rudder",
+           "turn_rate_degs": "--turn-rate", "buoyancy_change_N": "--buoyancy",
+           "mass_shift_m": "--mass-shift", "thrust": "--thrust", "elevator_deg": "--elevator"}
 AT_SPELLINGS = "level:SPEED, glide:ANGLE_DEG:SPEED, straight, spiral:RUDDER_DEG"
 
 
@@ -49,6 +63,16 @@ class TrimCase:
             raise TrimError("trim glide needs --glide-angle DEG and --speed MS")
         if self.case == "level" and self.speed_ms is None:
             raise TrimError("trim level needs --speed MS")
+        defaults = {f.name: f.default for f in dataclasses.fields(self)}
+        ignored = [f"{OPTIONS[name]} ({name} = {getattr(self, name)!r})" for name in OPTIONS
+                   if name not in USED[self.case] and getattr(self, name) != defaults[name]]
+        if ignored:
+            raise TrimError(f"trim {self.case} does not use {', '.join(ignored)}; it takes "
+                            + ", ".join(OPTIONS[n] for n in USED[self.case]))
+        if self.case == "spiral" and not (self.rudder_deg or self.turn_rate_degs):
+            raise TrimError("trim spiral needs something that turns: --rudder DEG (not 0) or "
+                            "--turn-rate DEGS (not 0); with neither it is a straight glide "
+                            "(trim straight)")
 
     @property
     def model_kind(self) -> str:
@@ -83,13 +107,20 @@ class TrimCase:
         if self.case == "level":
             return trim_level_flight(model, self.speed_ms, pitch_control=self.pitch_control,
                                      buoyancy_change=self.buoyancy_change_N,
-                                     mass_shift=self.mass_shift_m)
+                                     mass_shift=self.mass_shift_m,
+                                     elevator_deg=self.elevator_deg)
         fixed = dict(buoyancy_change=self.buoyancy_change_N, mass_shift=self.mass_shift_m,
                      thrust=self.thrust)
         if self.case == "straight":
             return trim_straight(model, dict(fixed, elevator=math.radians(self.elevator_deg)))
-        return trim_spiral(model, rudder_deg=self.rudder_deg, turn_rate_degs=self.turn_rate_degs,
-                           elevator_deg=self.elevator_deg, **fixed)
+        op = trim_spiral(model, rudder_deg=self.rudder_deg, turn_rate_degs=self.turn_rate_degs,
+                         elevator_deg=self.elevator_deg, **fixed)
+        if op.outputs()["speed"] < 1e-6:  # a vehicle at rest does not spiral
+            raise TrimError(f"trim spiral: the vehicle is at rest (speed "
+                            f"{op.outputs()['speed']:.2g} m/s): with --thrust "
+                            f"{self.thrust:g} and --buoyancy {self.buoyancy_change_N:g} N "
+                            "nothing drives it; give --thrust or --buoyancy")
+        return op
 
 
 __all__ = ["AT_SPELLINGS", "CASES", "TrimCase"]
