@@ -402,6 +402,7 @@ def _run(args) -> int:
     if args.dt is not None:
         scenario = dataclasses.replace(scenario,
                                        output=dataclasses.replace(scenario.output, dt_s=args.dt))
+    _check_command_line(scenario, args)
     own_vehicle = args.vehicle is None or args.vehicle == scenario.vehicle
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", UnphysicalVehicleWarning)
@@ -428,6 +429,30 @@ def _run(args) -> int:
         print(f"hugsim: warning: {w.message}", file=sys.stderr)
     print(result.report([("files", f"{out}/ ({', '.join(_listing(out))})")]))
     return _invalid_exit(result, out)
+
+
+# the scenario fields `hugsim run` options set
+_RUN_FLAGS = {"solver.method": "method", "solver.rtol": "rtol", "solver.atol": "atol",
+              "solver.max_step_s": "max_step", "output.dt_s": "dt",
+              "scenario.duration_s": "duration"}
+
+
+def _check_command_line(scenario, args) -> None:
+    """Check the scenario as the command line changed it; a value the command line set
+    is blamed on the command line (--dt, not the scenario file's output.dt_s)."""
+    from .scenario import ScenarioError, check_scenario
+    try:
+        check_scenario(scenario.with_options(duration_s=args.duration))
+    except ScenarioError as exc:
+        text = str(exc)
+        given = [f for f, attr in _RUN_FLAGS.items()
+                 if getattr(args, attr) is not None and f in text]
+        if not given:
+            raise
+        text = text.split(": ", 1)[1] if ": " in text else text
+        for field, attr in _RUN_FLAGS.items():
+            text = text.replace(field, f"--{attr.replace('_', '-')} ({field})")
+        raise UserError(f"command line: {text}") from None
 
 
 def _invalid_exit(result, out: Path) -> int:
@@ -493,8 +518,12 @@ def _scenarios() -> int:
 
 def _vehicle(args) -> int:
     if args.action == "list":
-        for name in preset_names():
-            print(name)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UnphysicalVehicleWarning)
+            presets = [load_vehicle(name, allow_unphysical=True) for name in preset_names()]
+        width = max(len(v.name) for v in presets)
+        for v in presets:
+            print(f"{v.name:<{width}}  {v.description}")
         return EXIT_OK
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UnphysicalVehicleWarning)

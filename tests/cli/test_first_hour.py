@@ -66,3 +66,20 @@ def test_output_into_a_closed_pipe_is_not_an_internal_error(tmp_path):
                           "0.5 | head -c 1",
                           shell=True, capture_output=True, text=True, cwd=tmp_path)
     assert "internal error" not in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_command_line_values_are_blamed_on_the_command_line(cli):
+    """A bad --dt was reported as the built-in scenario file's output.dt_s, inside
+    site-packages."""
+    code, _, err = cli("run", "paper-thruster", "--dt", "2000", "--no-figures")
+    assert code == 2 and err.startswith("hugsim: error: command line: --dt")
+    assert "paper-thruster.toml" not in err
+    code, _, err = cli("run", "paper-thruster", "--method", "RK4", "--no-figures")
+    assert code == 2 and "--max-step" in err and "paper-thruster.toml" not in err
+
+
+def test_vehicle_list_describes_the_presets(cli):
+    code, out, _ = cli("vehicle", "list")
+    assert code == 0
+    line = next(x for x in out.splitlines() if x.startswith("hug-consistent "))
+    assert "Latifah et al. (2023)" in line
