@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import math
 import os
 import re
@@ -56,18 +57,37 @@ EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report it
 _USER_ERRORS = (UserError,)
 
 
+class _HelpWithDefaults(argparse.RawDescriptionHelpFormatter):
+    """--help shows each option's default where it has one worth saying (not None or
+    false: those mean "the file's own value" or "off")."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        quiet = action.default is None or action.default is False \
+            or action.default is argparse.SUPPRESS  # (0 == False: compare by identity)
+        if quiet or "default" in text or not action.option_strings:
+            return text  # (a text that says "default" says it in its own words)
+            return text
+        return f"{text} (default: %(default)s)"
+
+
+# every parser, subcommands included, formats its help so
+_Parser = functools.partial(argparse.ArgumentParser, formatter_class=_HelpWithDefaults)
+
+
 def _parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(
         prog="hugsim",
         description="Simulate hybrid underwater gliders (6-DOF and longitudinal models after "
                     "Latifah et al. 2023).",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        formatter_class=_HelpWithDefaults,
         epilog="Example: hugsim run paper-thruster   (writes results/paper-thruster/)\n\n"
                "Exit status: 0 success, 1 diverged (data written, marked invalid), 2 bad "
                "input or output path,\n3 internal error (a bug), 130 interrupted. hugsim "
                "never replaces files it did not write\n(docs/reliability.md).")
     top.add_argument("--version", action="version", version=f"hugsim {__version__}")
-    sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = top.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                             parser_class=_Parser)
 
     run = sub.add_parser(
         "run", help="run a scenario and write netCDF, CSV, summary.json and figures",
@@ -129,7 +149,8 @@ def _parser() -> argparse.ArgumentParser:
 
     veh = sub.add_parser("vehicle", help="list, show or validate vehicles",
                          description="Inspect vehicle presets and files.")
-    vsub = veh.add_subparsers(dest="action", required=True, metavar="ACTION")
+    vsub = veh.add_subparsers(dest="action", required=True, metavar="ACTION",
+                              parser_class=_Parser)
     vsub.add_parser("list", help="list the built-in presets",
                     description="List the built-in vehicle presets.")
     show = vsub.add_parser("show", help="print a vehicle's parameters and checks",
@@ -222,7 +243,7 @@ def _parser() -> argparse.ArgumentParser:
     mis = sub.add_parser(
         "mission", help="fly a mission (glide yo-yos, propelled legs, surfacing) and write "
                         "its results",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        formatter_class=_HelpWithDefaults,
         description=MISSION_DESCRIPTION,
         epilog="Examples: hugsim mission --list;  hugsim mission hug-survey   (writes "
                "results/hug-survey/)")

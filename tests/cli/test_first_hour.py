@@ -83,3 +83,14 @@ def test_vehicle_list_describes_the_presets(cli):
     assert code == 0
     line = next(x for x in out.splitlines() if x.startswith("hug-consistent "))
     assert "Latifah et al. (2023)" in line
+
+
+def test_help_shows_defaults(capsys):
+    """`--help` showed no defaults: an option with a real default says it."""
+    import pytest
+
+    from hugsim.cli import main
+    with pytest.raises(SystemExit):
+        main(["trim", "--help"])
+    out = " ".join(capsys.readouterr().out.split())  # as wrapped to any terminal width
+    assert out.count("(default: 0.0)") >= 4  # --buoyancy and the other held inputs
