@@ -448,6 +448,12 @@ def _run(args) -> int:
                            figures=opts.figures and not args.no_figures)
     for w in [*caught, *more]:
         print(f"hugsim: warning: {w.message}", file=sys.stderr)
+    above = result.height_above_surface_m
+    if above > 0.0:
+        print(f"hugsim: note: the vehicle rose {above:.2f} m above the sea surface: this run "
+              "has no free surface (deep water everywhere, as in the paper); "
+              "`--free-surface` (free_surface = true) makes a buoyant vehicle float",
+              file=sys.stderr)
     print(result.report([("files", f"{out}/ ({', '.join(_listing(out))})")]))
     return _invalid_exit(result, out)
 

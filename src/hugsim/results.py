@@ -216,6 +216,14 @@ class SimResult:
             "horizontal_distance": np.concatenate([[0.0], np.cumsum(steps)])[:len(s)],
         }
 
+    @property
+    def height_above_surface_m(self) -> float:
+        """How far the vehicle's centre rose above the sea surface [m] in a run without a
+        free surface, where nothing stops it (0 if it did not, or with the free surface)."""
+        if self.model.free_surface or not len(self.t):
+            return 0.0
+        return float(max(0.0, -np.min(self.states_6dof()[:, _Z])))
+
     def sea_variables(self) -> dict[str, tuple[np.ndarray, dict]]:
         """The variables that place the run in the sea, {name: (values, attrs)}:
         ``latitude`` and ``longitude`` of the NED track and the sea ``pressure`` [dbar]

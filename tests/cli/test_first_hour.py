@@ -94,3 +94,12 @@ def test_help_shows_defaults(capsys):
         main(["trim", "--help"])
     out = " ".join(capsys.readouterr().out.split())  # as wrapped to any terminal width
     assert out.count("(default: 0.0)") >= 4  # --buoyancy and the other held inputs
+
+
+def test_a_vehicle_above_the_surface_is_announced(cli):
+    """paper-glide rises 1.53 m above the surface (no free surface, as in the paper): the
+    run says so instead of staying silent; with --free-surface it floats and says nothing."""
+    code, _, err = cli("run", "paper-glide", "--no-figures", "-o", "deep")
+    assert code == 0 and "rose 1.53 m above the sea surface" in err
+    code, _, err = cli("run", "paper-glide", "--no-figures", "--free-surface", "-o", "free")
+    assert code == 0 and "above the sea surface" not in err
