@@ -143,6 +143,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="directory to write (default results/<scenario>[_<vehicle>]); an "
                           "existing one is replaced only if it is an unchanged hugsim result")
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    _figure_options(run)
 
     sub.add_parser("scenarios", help="list the built-in scenarios",
                    description="List the built-in scenarios with their vehicle and model.")
@@ -255,6 +256,7 @@ def _parser() -> argparse.ArgumentParser:
                           "one is replaced only if it is an unchanged hugsim result")
     mis.add_argument("--no-figures", action="store_true",
                      help="skip the PNG figures (mission.png and the run figures)")
+    _figure_options(mis)
     mis.add_argument("--current", type=_current_arg, metavar="N,E,D",
                      help="a constant ocean current (north, east, down) [m/s] instead of the "
                           "mission file's current_ms")
@@ -306,6 +308,14 @@ def _positive_arg(text: str) -> float:
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"{text!r} is not a finite number > 0")
     return value
+
+
+def _figure_options(parser) -> None:
+    from .outputs import FIGURE_DPI, FIGURE_FORMATS
+    parser.add_argument("--figure-format", choices=FIGURE_FORMATS, default="png",
+                        help="file format of the figures (sized for a journal column)")
+    parser.add_argument("--dpi", type=_positive_arg, default=FIGURE_DPI,
+                        help="resolution of PNG figures [dots per inch]")
 
 
 def _environment_arg(text: str | None) -> str | None:
@@ -445,7 +455,8 @@ def _run(args) -> int:
                                   environment=args.environment)
         opts = result.scenario.output
         result.write_files(staged, netcdf=opts.netcdf, csv=opts.csv,
-                           figures=opts.figures and not args.no_figures)
+                           figures=opts.figures and not args.no_figures,
+                           figure_format=args.figure_format, dpi=args.dpi)
     for w in [*caught, *more]:
         print(f"hugsim: warning: {w.message}", file=sys.stderr)
     above = result.height_above_surface_m
@@ -526,7 +537,8 @@ def _mission_command(args) -> int:
         for w in caught:
             print(f"hugsim: warning: {w.message}", file=sys.stderr)
         flown = run_mission(mission, plan=plan)
-        flown.write_files(staged, figures=not args.no_figures)
+        flown.write_files(staged, figures=not args.no_figures,
+                          figure_format=args.figure_format, dpi=args.dpi)
     print(flown.report([("files", f"{out}/ ({', '.join(_listing(out))})")]))
     result = flown.result
     if not result.valid:

@@ -386,4 +386,10 @@ def result_file(out: str | Path, *, recognise: Callable[[Path], bool],
             raise
 
 
-__all__ = ["MARKER", "read_marker", "result_directory", "result_file"]
+#: The file formats :func:`hugsim.plotting.save_figures` writes.
+FIGURE_FORMATS = ("png", "pdf", "svg")
+#: Resolution of PNG figures (and of anything rasterized in a PDF or SVG) [dots/in].
+FIGURE_DPI = 200
+
+__all__ = ["FIGURE_DPI", "FIGURE_FORMATS", "MARKER", "read_marker", "result_directory",
+           "result_file"]

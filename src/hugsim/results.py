@@ -420,11 +420,13 @@ class SimResult:
         return path
 
     def write_files(self, directory: str | Path, *, netcdf: bool = True, csv: bool = True,
-                    figures: bool = True, summary: dict | None = None) -> None:
+                    figures: bool = True, summary: dict | None = None,
+                    figure_format: str = "png", dpi: float | None = None) -> None:
         """Write the run's files into ``directory``: ``run.nc``, ``run.csv``,
         ``summary.json`` (:meth:`summary`, or the ``summary`` given) and the figures
-        (:func:`hugsim.plotting.save_figures`). The CLI writes them into the staging folder
-        of :func:`hugsim.outputs.result_directory`, so that they replace an earlier result
+        (:func:`hugsim.plotting.save_figures`, as ``figure_format`` png, pdf or svg at
+        ``dpi``). The CLI writes them into the staging folder of
+        :func:`hugsim.outputs.result_directory`, so that they replace an earlier result
         atomically."""
         directory = Path(directory)
         if netcdf:
@@ -433,8 +435,8 @@ class SimResult:
             self.to_csv(directory / "run.csv")
         self.write_summary(directory / "summary.json", summary)
         if figures and len(self.t) > 1:
-            from .plotting import save_figures
-            save_figures(self, directory)
+            from .plotting import DEFAULT_DPI, save_figures
+            save_figures(self, directory, fmt=figure_format, dpi=dpi or DEFAULT_DPI)
 
     def __repr__(self) -> str:
         return (f"SimResult({self.vehicle.name!r}, {self.model.kind}, status={self.status!r}, "

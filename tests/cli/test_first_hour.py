@@ -103,3 +103,11 @@ def test_a_vehicle_above_the_surface_is_announced(cli):
     assert code == 0 and "rose 1.53 m above the sea surface" in err
     code, _, err = cli("run", "paper-glide", "--no-figures", "--free-surface", "-o", "free")
     assert code == 0 and "above the sea surface" not in err
+
+
+def test_figures_in_another_format(cli, workdir):
+    code, _, _ = cli("run", "paper-thruster", "--duration", "50", "--figure-format", "svg",
+                     "--dpi", "100", "-o", "svg")
+    assert code == 0
+    names = {p.name for p in (workdir / "svg").iterdir()}
+    assert "side_view.svg" in names and not any(n.endswith(".png") for n in names)

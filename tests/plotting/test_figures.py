@@ -24,6 +24,7 @@ from hugsim.plotting import (  # noqa: E402
     plot_trajectory_3d,
     plot_velocities,
     save_figures,
+    wrap_degrees,
 )
 
 PLOTS = [plot_position, plot_velocities, plot_trajectory_3d, plot_side_view,
@@ -85,25 +86,28 @@ def axis_by_gid(fig, gid):
 # ------------------------------------------------------------------------------- data
 
 
-def test_position_lines_are_the_states(longitudinal):
-    fig = plot_position(longitudinal)
+@pytest.mark.parametrize("model, names", [("longitudinal", ("x", "z")),
+                                          ("sixdof", ("x", "y", "z"))])
+def test_position_lines_are_the_states(model, names, request):
+    result = request.getfixturevalue(model)
+    fig = plot_position(result)
     lines = lines_by_gid(fig)
-    assert len(fig.axes) == 3
-    for name in ("x", "y", "z"):
-        np.testing.assert_array_equal(lines[name].get_xdata(), longitudinal.t)
-        np.testing.assert_array_equal(lines[name].get_ydata(), longitudinal.state(name))
-    # z is the depth, and the glider dives: the z line reaches tens of metres
-    assert lines["z"].get_ydata().max() > 10
-    # the top-to-bottom order is x, y, z
-    tops = [axis_by_gid(fig, n).get_position().y0 for n in ("x", "y", "z")]
-    assert tops[0] > tops[1] > tops[2]
+    assert len(fig.axes) == len(names) and set(lines) == set(names)
+    for name in names:
+        np.testing.assert_array_equal(lines[name].get_xdata(), result.t)
+        np.testing.assert_array_equal(lines[name].get_ydata(), result.state(name))
+    # z is the depth, and it changes by metres
+    assert np.ptp(lines["z"].get_ydata()) > 5
+    # the top-to-bottom order is x, (y,) z
+    tops = [axis_by_gid(fig, n).get_position().y0 for n in names]
+    assert tops == sorted(tops, reverse=True)
 
 
-def test_longitudinal_panels_mark_missing_states(longitudinal):
+def test_longitudinal_panels_are_only_its_states(longitudinal):
+    """A longitudinal run has no v, p, r: no panels for them (not zeros marked as such)."""
     fig = plot_velocities(longitudinal)
-    marked = {line.get_gid() for ax in fig.axes for line in ax.get_lines()
-              if any(text.get_gid() == "not_modelled" for text in ax.texts)}
-    assert marked == {"v", "p", "r"}
+    assert sorted(lines_by_gid(fig)) == ["q", "u", "w"] and len(fig.axes) == 3
+    assert not [t for ax in fig.axes for t in ax.texts]
 
 
 def test_velocities_translational_in_ms_rotational_in_degrees(sixdof):
@@ -170,8 +174,15 @@ def test_attitude_and_inputs_show_the_nonzero_commands_in_display_units(sixdof, 
                           "buoyancy_change"}
     assert len(fig.axes) == 7
     for name in ("phi", "theta", "psi"):
-        np.testing.assert_allclose(lines[name].get_ydata(), np.degrees(sixdof.state(name)))
+        # wrapped to (-180, 180], the line broken (a NaN) where it wraps
+        y = lines[name].get_ydata()
+        np.testing.assert_allclose(y[np.isfinite(y)],
+                                   wrap_degrees(np.degrees(sixdof.state(name))))
         assert "[deg]" in axis_by_gid(fig, name).get_ylabel()
+    # the steady turn to port takes the heading past -180 deg twice: two breaks
+    psi = np.degrees(sixdof.state("psi"))
+    assert np.all(np.diff(psi) <= 0) and psi[-1] < -540
+    assert np.isnan(lines["psi"].get_ydata()).sum() == (abs(psi[-1]) + 180) // 360
     np.testing.assert_allclose(lines["rudder"].get_ydata(), np.degrees(sixdof.input("rudder")))
     np.testing.assert_allclose(lines["elevator"].get_ydata(),
                                np.degrees(sixdof.input("elevator")))
@@ -227,8 +238,8 @@ def test_diverged_result_says_so_with_the_time(plot, diverged):
     assert fig._suptitle.get_color() == "tab:red"
 
 
-def test_existing_axes_are_used_and_titled(longitudinal, diverged):
-    fig, axes = plt.subplots(3, 1)
+def test_existing_axes_are_used_and_titled(longitudinal, sixdof, diverged):
+    fig, axes = plt.subplots(2, 1)  # x and z: a longitudinal run has no y
     fig.suptitle("mine")
     assert plot_position(longitudinal, axes=axes) is fig
     assert all(ax.get_lines() for ax in axes)
@@ -241,17 +252,23 @@ def test_existing_axes_are_used_and_titled(longitudinal, diverged):
 
     fig = plt.figure()
     ax3 = fig.add_subplot(projection="3d")
-    assert plot_trajectory_3d(longitudinal, ax=ax3) is fig
+    assert plot_trajectory_3d(sixdof, ax=ax3) is fig
+    fig, ax = plt.subplots()  # a longitudinal trajectory is drawn in its x-z plane
+    assert plot_trajectory_3d(longitudinal, ax=ax) is fig and ax.yaxis_inverted()
 
 
-def test_wrong_axes_are_rejected(longitudinal):
+def test_wrong_axes_are_rejected(longitudinal, sixdof):
     _, axes = plt.subplots(2, 1)
-    with pytest.raises(ValueError, match="needs 3"):
-        plot_position(longitudinal, axes=axes)
+    with pytest.raises(ValueError, match=r"needs 3 .*\(x, y, z of the 6-DOF model\)"):
+        plot_position(sixdof, axes=axes)
     with pytest.raises(ValueError, match="needs 6"):
+        plot_velocities(sixdof, axes=axes)
+    with pytest.raises(ValueError, match=r"needs 3 .*\(u, w, q of the longitudinal"):
         plot_velocities(longitudinal, axes=axes)
     with pytest.raises(ValueError, match="3D axes"):
-        plot_trajectory_3d(longitudinal, ax=axes[0])
+        plot_trajectory_3d(sixdof, ax=axes[0])
+    with pytest.raises(ValueError, match="no y"):
+        plot_trajectory_3d(longitudinal, ax=plt.figure().add_subplot(projection="3d"))
 
 
 # ---------------------------------------------------------------------------- save_figures

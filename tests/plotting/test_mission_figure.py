@@ -15,7 +15,7 @@ from matplotlib.image import imread  # noqa: E402
 
 from hugsim.energy import CONSUMERS, energy_budget  # noqa: E402
 from hugsim.mission import PHASES, run_mission  # noqa: E402
-from hugsim.plotting import mission_figure, save_mission_figure  # noqa: E402
+from hugsim.plotting import DOUBLE_COLUMN_IN, mission_figure, save_mission_figure  # noqa: E402
 from hugsim.plotting.mission import PHASE_COLORS  # noqa: E402
 
 
@@ -107,7 +107,11 @@ def test_leg_boundaries_at_the_leg_starts(drawn, flown):
         np.testing.assert_allclose(sorted(ln.get_xdata()[0] for ln in lines), starts)
     labels = [t.get_text() for t in top.texts if (t.get_gid() or "").startswith("leg_label:")]
     assert len(labels) == len(flown.legs)
-    assert "leg 1 (glide 'shallow-yoyos')" in labels
+    # in full where the name fits over the leg at 7 pt, else shortened
+    assert "leg 2 (propelled 'transect')" in labels
+    for k, label in enumerate(labels, 1):
+        assert label in (flown.plan.legs[k - 1].label, f"leg {k}", str(k))
+    assert labels[-1] == "4"  # the short surfacing leg
 
 
 def test_energy_panel_total_and_consumers(drawn, flown):
@@ -121,12 +125,16 @@ def test_energy_panel_total_and_consumers(drawn, flown):
     assert all("Wh)" in t.get_text() for t in bottom.get_legend().get_texts())
 
 
-def test_saved_png_at_120_dpi_without_pyplot(flown, tmp_path):
+def test_saved_png_a_page_wide_at_200_dpi_without_pyplot(flown, tmp_path):
     before = plt.get_fignums()
     path = save_mission_figure(flown, tmp_path / "mission.png")
+    assert path == tmp_path / "mission.png"
     assert plt.get_fignums() == before
     height, width = imread(path).shape[:2]
-    assert (width, height) == (1320, 960)  # 11 x 8 in at 120 dpi
+    assert width == round(DOUBLE_COLUMN_IN * 200)  # a page wide at 200 dpi
+    assert 500 < height < 1200
+    path = save_mission_figure(flown, tmp_path / "small.png", dpi=50)
+    assert imread(path).shape[1] == round(DOUBLE_COLUMN_IN * 50)
 
 
 def test_wrong_axes_are_refused(flown):

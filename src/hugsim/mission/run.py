@@ -325,17 +325,20 @@ class MissionResult:
         from .report import mission_report
         return mission_report(self, extra_rows)
 
-    def write_files(self, directory: str | Path, *, figures: bool = True) -> None:
+    def write_files(self, directory: str | Path, *, figures: bool = True,
+                    figure_format: str = "png", dpi: float | None = None) -> None:
         """Write the mission's files into ``directory``: ``run.nc``, ``run.csv`` (with the
         leg and phase of every sample), ``summary.json`` (with the legs' reports), the
         mission figure and the run's figures."""
         directory = Path(directory)
         self.result.write_files(directory, figures=False, summary=self.summary())
         if figures and len(self.result.t) > 1:
-            from ..plotting import save_figures
+            from ..plotting import DEFAULT_DPI, save_figures
             from ..plotting.mission import MISSION_FIGURE_FILE, save_mission_figure
-            save_mission_figure(self, directory / MISSION_FIGURE_FILE)
-            save_figures(self.result, directory)
+            dpi = dpi or DEFAULT_DPI
+            save_mission_figure(self, directory / MISSION_FIGURE_FILE, fmt=figure_format,
+                                dpi=dpi)
+            save_figures(self.result, directory, fmt=figure_format, dpi=dpi)
 
 
 def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,

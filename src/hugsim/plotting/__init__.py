@@ -6,15 +6,20 @@ not load it. Import it when plotting::
     from hugsim.plotting import plot_side_view, save_figures
     fig = plot_side_view(result)                 # Fig. 5: depth against horizontal distance
     paths = save_figures(result, "figures/")     # all five figures as PNG files
+    paths = save_figures(result, "figures/", fmt="pdf")   # ... or PDF (or SVG)
 
     from hugsim.plotting import mission_figure
     fig = mission_figure(run_mission("hug-survey"))  # depth by phase and energy, per leg
 
-See :mod:`hugsim.plotting.figures` and :mod:`hugsim.plotting.mission` for the functions.
+The figures are drawn for a journal: one column (:data:`SINGLE_COLUMN_IN`) or a page
+(:data:`DOUBLE_COLUMN_IN`) wide, every text at least :data:`MIN_FONT_PT` at that width.
+See :mod:`hugsim.plotting.figures` and :mod:`hugsim.plotting.mission` for the functions,
+:mod:`hugsim.plotting.style` for what they share.
 """
 
 from .figures import (
     FIGURE_FILES,
+    PAPER_SCENARIOS,
     plot_attitude_and_inputs,
     plot_position,
     plot_side_view,
@@ -23,9 +28,23 @@ from .figures import (
     save_figures,
 )
 from .mission import mission_figure, save_mission_figure
+from .style import (
+    DEFAULT_DPI,
+    DOUBLE_COLUMN_IN,
+    FORMATS,
+    MIN_FONT_PT,
+    SINGLE_COLUMN_IN,
+    wrap_degrees,
+)
 
 __all__ = [
+    "DEFAULT_DPI",
+    "DOUBLE_COLUMN_IN",
     "FIGURE_FILES",
+    "FORMATS",
+    "MIN_FONT_PT",
+    "PAPER_SCENARIOS",
+    "SINGLE_COLUMN_IN",
     "mission_figure",
     "plot_attitude_and_inputs",
     "plot_position",
@@ -34,4 +53,5 @@ __all__ = [
     "plot_velocities",
     "save_figures",
     "save_mission_figure",
+    "wrap_degrees",
 ]

@@ -10,9 +10,11 @@ Two panels against the horizontal distance travelled:
 - bottom: the cumulative energy [Wh], in total and per consumer
   (:func:`hugsim.energy.energy_budget`).
 
-:func:`mission_figure` draws on pyplot (or on axes you give); :func:`save_mission_figure`
-writes a PNG file from a bare :class:`~matplotlib.figure.Figure` with the Agg canvas (no
-pyplot, no interactive backend, no figure left open).
+The figure is a page wide (:data:`~hugsim.plotting.style.DOUBLE_COLUMN_IN`, 7.2 in), every
+text at least 7 pt at that width; its title names the mission, never the paper, and the
+current if the mission has one. :func:`mission_figure` draws on pyplot (or on axes you
+give); :func:`save_mission_figure` writes a PNG, PDF or SVG file from a bare
+:class:`~matplotlib.figure.Figure` (no pyplot, no interactive backend, no figure left open).
 """
 
 from __future__ import annotations
@@ -29,11 +31,26 @@ from matplotlib.transforms import blended_transform_factory
 
 from ..errors import UserError
 from .figures import new_figure, put_title, root_figure, status_lines
+from .style import (
+    DEFAULT_DPI,
+    DOUBLE_COLUMN_IN,
+    FORMATS,
+    MIN_FONT_PT,
+    Grid,
+    check_dpi,
+    check_format,
+    current_note,
+    legible,
+    save,
+    style,
+    text_width,
+    wrap_lines,
+)
 
 __all__ = ["CONSUMER_LABELS", "MISSION_FIGURE_FILE", "PHASE_COLORS", "mission_figure",
            "save_mission_figure"]
 
-#: The file name the ``hugsim mission`` command writes the figure to.
+#: The file name the ``hugsim mission`` command writes the figure to (in the default format).
 MISSION_FIGURE_FILE = "mission.png"
 
 #: Line colour of each mission phase (:data:`hugsim.mission.PHASES`).
@@ -58,7 +75,9 @@ _CONSUMER_COLORS = {"pump": "tab:blue", "thruster": "tab:orange", "moving_mass":
                     "fins": "tab:red", "hotel": "tab:brown"}
 _REFERENCE = dict(color="0.35", ls=":", lw=1.0)
 _BOUNDARY = dict(color="0.45", ls="--", lw=0.8)
-_FIGSIZE = (11.0, 8.0)
+# a page wide; the legends to the right of the panels, the legs named above the top one
+_GRID = Grid(nrows=2, width=DOUBLE_COLUMN_IN, panel_h=1.7, left=0.6, right=1.95, bottom=0.4,
+             vgap=0.3, top=0.25)
 
 
 def mission_figure(flown, ax: Sequence[Axes] | None = None) -> Figure:
@@ -70,8 +89,8 @@ def mission_figure(flown, ax: Sequence[Axes] | None = None) -> Figure:
         The flown mission (:func:`hugsim.mission.run_mission`).
     ax : sequence of 2 matplotlib Axes, optional
         Where to draw the depth profile and the energy (in that order). By default a new
-        pyplot figure with two stacked panels sharing the distance axis (the caller
-        closes it).
+        pyplot figure a page wide (7.2 in) with two stacked panels sharing the distance
+        axis (the caller closes it).
 
     Returns
     -------
@@ -81,30 +100,58 @@ def mission_figure(flown, ax: Sequence[Axes] | None = None) -> Figure:
     Notes
     -----
     The abscissa is the horizontal path length travelled,
-    ``result.outputs()["horizontal_distance"]``, for both model kinds. The phase of a
-    sample is the one the mission logic flew from it to the next sample, so each
-    interval is coloured by the phase at its start. The depth panel's legend lists
-    exactly the phases that occur in the run; the reference lines (surface, sea floor,
-    depth limits and set points, leg boundaries) have a legend of their own. Energy is
-    cumulative from the start of the mission, in Wh, with each consumer's total in the
-    legend.
+    ``result.outputs()["horizontal_distance"]``, for both model kinds. Depth increases
+    downwards. The phase of a sample is the one the mission logic flew from it to the next
+    sample, so each interval is coloured by the phase at its start. The depth panel's
+    legend lists exactly the phases that occur in the run; the reference lines (surface,
+    sea floor, depth limits and set points, leg boundaries) have a legend of their own.
+    Energy is cumulative from the start of the mission, in Wh, with each consumer's total
+    in the legend. A current is named in the title.
     """
-    return _mission_figure(flown, ax)
+    with style():
+        return _mission_figure(flown, ax)
 
 
-def save_mission_figure(flown, path, *, dpi: int = 120) -> Path:
-    """Write :func:`mission_figure` as a PNG file (bare Figure, Agg canvas; no pyplot)."""
+def save_mission_figure(flown, path, *, dpi: float = DEFAULT_DPI,
+                        fmt: str | None = None) -> Path:
+    """Write :func:`mission_figure` as a file (bare Figure, no pyplot).
+
+    Parameters
+    ----------
+    flown : MissionResult
+        The flown mission.
+    path : str or os.PathLike
+        The file to write (e.g. ``.../mission.png``).
+    dpi : float, optional
+        Resolution of a PNG file (and of anything rasterized in PDF or SVG). Default 200.
+    fmt : {"png", "pdf", "svg"}, optional
+        The file format; the path's suffix is replaced by it (``mission.png`` with
+        ``fmt="pdf"`` writes ``mission.pdf``). By default the path's suffix (png, pdf or
+        svg), or PNG for a path without one (``.png`` is then added).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Raises
+    ------
+    UserError
+        (a ValueError) for another format or suffix, or a dpi that is not positive.
+    """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     path = Path(path)
-    fig = Figure(figsize=_FIGSIZE)
+    if fmt is None:
+        fmt = path.suffix[1:] or FORMATS[0]
+    fmt, dpi = check_format(fmt), check_dpi(dpi)
+    path = path.with_suffix(f".{fmt}")
+    fig = Figure()
     FigureCanvasAgg(fig)
     try:
-        _mission_figure(flown, None, figure=fig)
-        w, h = fig.get_size_inches()
-        fig.subplots_adjust(left=0.85 / w, right=1 - 2.5 / w, bottom=0.6 / h,
-                            top=1 - 0.95 / h, hspace=0.2)
-        fig.savefig(path, dpi=dpi, format="png")
+        with style():
+            _mission_figure(flown, None, figure=fig)
+        save(fig, path, fmt, dpi)
     finally:
         fig.clear()
     return path
@@ -115,30 +162,30 @@ def save_mission_figure(flown, path, *, dpi: int = 120) -> Path:
 
 def _mission_figure(flown, ax, *, figure=None) -> Figure:
     if ax is None:
-        if figure is None:
-            fig = new_figure(_FIGSIZE)
-        else:
-            fig = figure
-            fig.set_size_inches(*_FIGSIZE)
+        fig = figure if figure is not None else new_figure(_GRID.width)
+        fig.set_size_inches(_GRID.width, fig.get_size_inches()[1])
         top, bottom = fig.subplots(2, 1, sharex=True)
         owned = True
+        width_in = _GRID.panel_w
     else:
         axes = list(np.ravel(np.asarray(ax, dtype=object)))
         if len(axes) != 2 or not all(isinstance(a, Axes) for a in axes):
             raise UserError(f"mission_figure needs 2 matplotlib Axes (depth, energy), got "
-                             f"{len(axes)} object(s) in ax")
+                            f"{len(axes)} object(s) in ax")
         top, bottom = axes
         fig, owned = root_figure(top), False
+        width_in = top.get_position().width * fig.get_size_inches()[0]
     result = flown.result
     n = len(result.t)
     distance = result.outputs()["horizontal_distance"] if n else np.zeros(0)
     depth = np.asarray(result.state("z"))
     starts = _leg_starts(flown.leg)
-    _depth_panel(top, flown, distance, depth, starts)
+    _depth_panel(top, flown, distance, depth, starts, width_in)
     _energy_panel(bottom, result, distance, starts)
     bottom.set_xlabel("horizontal distance travelled [m]")
     top.tick_params(labelbottom=True)
     _title(fig, top, owned, flown)
+    legible([top, bottom])
     return fig
 
 
@@ -158,7 +205,7 @@ def _phase_runs(phase: np.ndarray) -> list[tuple[int, int, int]]:
     return _leg_starts(phase)
 
 
-def _depth_panel(ax, flown, distance, depth, legs) -> None:
+def _depth_panel(ax, flown, distance, depth, legs, width_in: float) -> None:
     n = len(distance)
     phase = np.asarray(flown.phase)
     polylines: dict[int, list[np.ndarray]] = {}
@@ -173,7 +220,7 @@ def _depth_panel(ax, flown, distance, depth, legs) -> None:
         if p not in set(phase.tolist()):
             continue
         segments = polylines.get(p, [])
-        coll = LineCollection(segments, colors=PHASE_COLORS[name], linewidths=1.6,
+        coll = LineCollection(segments, colors=PHASE_COLORS[name], linewidths=1.3,
                               label=name, capstyle="round", joinstyle="round")
         coll.set_gid(f"phase:{name}")
         ax.add_collection(coll, autolim=True)
@@ -185,7 +232,7 @@ def _depth_panel(ax, flown, distance, depth, legs) -> None:
                        gid="surface")]
     mission = flown.mission
     if mission.seafloor_depth_m is not None:
-        refs.append(ax.axhline(mission.seafloor_depth_m, color="saddlebrown", lw=1.6,
+        refs.append(ax.axhline(mission.seafloor_depth_m, color="saddlebrown", lw=1.3,
                                label=f"sea floor ({mission.seafloor_depth_m:g} m)",
                                gid="sea_floor"))
     drew_limits = False
@@ -198,16 +245,16 @@ def _depth_panel(ax, flown, distance, depth, legs) -> None:
         refs.append(Line2D([], [], label="depth limits, set points", **_REFERENCE))
     if len(legs) > 1:
         refs.append(Line2D([], [], label="leg boundary", **_BOUNDARY))
-    _mark_legs(ax, distance, legs, labels=True, plan=flown.plan)
-    ax.set_ylabel("depth z [m] (positive down)")
+    _mark_legs(ax, distance, legs, labels=True, plan=flown.plan, width_in=width_in)
+    ax.set_ylabel("depth z [m] (down)")
     if not ax.yaxis_inverted():
         ax.invert_yaxis()
     ax.grid(True, alpha=0.4)
     reference_legend = ax.legend(handles=refs, loc="lower left", bbox_to_anchor=(1.01, 0.0),
-                                 fontsize="small", borderaxespad=0.0)
+                                 fontsize=MIN_FONT_PT, borderaxespad=0.0)
     ax.add_artist(reference_legend)
     ax.legend(handles=handles, title="phase", loc="upper left", bbox_to_anchor=(1.01, 1.0),
-              fontsize="small", borderaxespad=0.0)
+              fontsize=MIN_FONT_PT, title_fontsize=MIN_FONT_PT, borderaxespad=0.0)
 
 
 def _reference_depths(mission, leg) -> list[float]:
@@ -227,9 +274,9 @@ def _reference_depths(mission, leg) -> list[float]:
     return [leg.depth_m] if getattr(leg, "depth_m", None) is not None else []
 
 
-def _mark_legs(ax, distance, legs, *, labels: bool, plan=None) -> None:
+def _mark_legs(ax, distance, legs, *, labels: bool, plan=None, width_in: float = 0.0) -> None:
     """Dashed lines at the legs' starts; with ``labels``, each leg named above the panel
-    (in full if there is room, else its number)."""
+    ``width_in`` wide: in full if the name fits over the leg, else ``leg k`` or ``k``."""
     if not legs or len(distance) == 0:
         return
     span = max(float(distance[-1] - distance[0]), 1e-9)
@@ -241,11 +288,12 @@ def _mark_legs(ax, distance, legs, *, labels: bool, plan=None) -> None:
         if not labels:
             continue
         x0, x1 = distance[a], distance[min(b, n - 1)]
-        share = (x1 - x0) / span
+        room = 0.95 * width_in * (x1 - x0) / span
         full = plan.legs[k - 1].label if plan is not None else f"leg {k}"
-        text = full if share >= 0.22 else f"leg {k}" if share >= 0.06 else str(k)
+        text = next((t for t in (full, f"leg {k}") if text_width(t, MIN_FONT_PT) <= room),
+                    str(k))
         ax.text(0.5 * (x0 + x1), 1.015, text, transform=trans, ha="center", va="bottom",
-                fontsize="small", gid=f"leg_label:{k}", clip_on=False)
+                fontsize=MIN_FONT_PT, gid=f"leg_label:{k}", clip_on=False)
 
 
 def _energy_panel(ax, result, distance, legs) -> None:
@@ -253,20 +301,20 @@ def _energy_panel(ax, result, distance, legs) -> None:
 
     if len(result.t) < 2:
         ax.text(0.5, 0.5, "no energy data (fewer than two samples)", transform=ax.transAxes,
-                ha="center", va="center", color="0.4")
+                ha="center", va="center", color="0.4", fontsize=MIN_FONT_PT)
     else:
         budget = energy_budget(result)
         total = np.sum([budget.cumulative[c] for c in CONSUMERS], axis=0) / 3600.0
-        (line,) = ax.plot(distance, total, color="black", lw=2.0,
+        (line,) = ax.plot(distance, total, color="black", lw=1.6,
                           label=f"total ({total[-1]:.4g} Wh)")
         line.set_gid("energy:total")
         for c in CONSUMERS:
             wh = budget.cumulative[c] / 3600.0
-            (line,) = ax.plot(distance, wh, color=_CONSUMER_COLORS[c], lw=1.2,
+            (line,) = ax.plot(distance, wh, color=_CONSUMER_COLORS[c], lw=1.0,
                               label=f"{CONSUMER_LABELS[c]} ({wh[-1]:.3g} Wh)")
             line.set_gid(f"energy:{c}")
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small",
-                  title="cumulative energy", borderaxespad=0.0)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=MIN_FONT_PT,
+                  title="cumulative energy", title_fontsize=MIN_FONT_PT, borderaxespad=0.0)
     _mark_legs(ax, distance, legs, labels=False)
     ax.set_ylabel("cumulative energy [Wh]")
     ax.set_ylim(bottom=0.0)
@@ -274,9 +322,18 @@ def _energy_panel(ax, result, distance, legs) -> None:
 
 
 def _title(fig, top, owned, flown) -> None:
+    """What the figure is, of which mission (never a citation of the paper: a mission is
+    not one of its runs), and the current; sizes and lays out a figure we made."""
     result = flown.result
     lines = status_lines(result)
-    lines.append(f"mission {flown.mission.name}: vehicle {result.vehicle.name}, "
-                 f"{result.model.kind} model, {result.t_final:.6g} s")
-    lines.append("Depth coloured by phase, and cumulative energy, against distance")
+    lines.append(f"mission {flown.mission.name}: depth coloured by phase, and cumulative "
+                 "energy, against distance")
+    lines.append(f"vehicle {result.vehicle.name}, {result.model.kind} model, "
+                 f"{result.t_final:.6g} s")
+    note = current_note(result.model)
+    if note:
+        lines.append(note)
+    if owned:
+        lines = wrap_lines(lines, _GRID.width - 0.15)
+        _GRID.apply(fig, len(lines))
     put_title(fig, top, owned, result, "\n".join(lines), pad=16)
