@@ -515,9 +515,10 @@ def _mission_command(args) -> int:
     from .mission.spec import check_mission
 
     if args.list:
+        width = max(map(len, mission_names()))
         for name in mission_names():
             m = load_mission(name)
-            print(f"{name:<16} {m.kind:<12} vehicle {m.vehicle:<20} {m.description}")
+            print(f"{name:<{width}}  {m.kind:<12} vehicle {m.vehicle:<20} {m.description}")
         return EXIT_OK
     if args.mission is None:
         raise UserError("mission: give FILE_OR_NAME (a built-in mission, see hugsim mission "
