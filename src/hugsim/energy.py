@@ -27,14 +27,17 @@ import numpy as np
 CONSUMERS = ("pump", "thruster", "moving_mass", "fins", "hotel")
 
 
-def bladder_volume_m3(vehicle, buoyancy_change_N):
+def bladder_volume_m3(vehicle, buoyancy_change_N, density_kgm3=None, gravity_ms2=None):
     """The bladder volume change [m^3] that gives a buoyancy change (inverse of the
-    vehicle's buoyancy-engine model)."""
+    vehicle's buoyancy-engine model), in water of ``density_kgm3`` (default the vehicle's
+    own; an array: the in-situ density at each sample)."""
     db = np.asarray(buoyancy_change_N, dtype=float)
     env, eng = vehicle.environment, vehicle.buoyancy_engine
+    g = env.gravity_ms2 if gravity_ms2 is None else gravity_ms2
     if eng.model == "latifah-eq15":  # Delta_B = sqrt(dV g) / (c_D A)
-        return np.sign(db) * (db * eng.drag_coefficient * eng.area_m2) ** 2 / env.gravity_ms2
-    return db / (env.water_density_kgm3 * env.gravity_ms2)
+        return np.sign(db) * (db * eng.drag_coefficient * eng.area_m2) ** 2 / g
+    rho = env.water_density_kgm3 if density_kgm3 is None else density_kgm3
+    return db / (rho * g)
 
 
 @dataclass
@@ -86,11 +89,19 @@ def energy_budget(result) -> EnergyBudget:
     n = t.size
     dt = np.diff(t)
     cum = {}
-    # pump: each increase of the bladder volume between samples, at the mean depth there
-    vol = bladder_volume_m3(v, result.actuator("buoyancy_change"))
-    dv = np.diff(vol)
+    # pump: each increase of the bladder volume between samples, at the mean depth there,
+    # against the sea pressure there (in a water column its in-situ density and pressure)
     depth = np.maximum(0.5 * (z[1:] + z[:-1]), 0.0)  # above the surface: atmospheric only
-    pressure = env.water_density_kgm3 * env.gravity_ms2 * depth + e.atmospheric_pressure_Pa
+    water, g = result.model.environment.water, result.model.gravity_ms2
+    if water is None:
+        rho = None
+        pressure = env.water_density_kgm3 * g * depth
+    else:
+        rho = water.at(np.maximum(z, 0.0))[0]
+        pressure = water.at(depth)[2]
+    vol = bladder_volume_m3(v, result.actuator("buoyancy_change"), rho, g)
+    dv = np.diff(vol)
+    pressure = pressure + e.atmospheric_pressure_Pa
     pump = np.where(dv > 0, pressure * dv, 0.0) / e.pump_efficiency
     # thruster: T u / eta over each interval (trapezoid), plus standby while it runs
     thrust = result.actuator("thrust") * v.thruster.max_thrust_N

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from hugsim import GliderModel, Inputs, simulate
+from hugsim import GliderModel, Inputs, Schedule, simulate
 from hugsim.core import layout as L
 from hugsim.core.rhs import generalized_forces
 from hugsim.environment import Environment, WaterColumn
@@ -115,3 +115,36 @@ def test_uniform_water_of_the_vehicle_gives_todays_numbers(hug):
     b = simulate(GliderModel(hug, "longitudinal", environment=Environment(water=column)),
                  inputs, 300.0, dt_s=5.0)
     np.testing.assert_array_equal(a.states, b.states)
+
+
+def test_energy_in_the_vehicles_own_water_is_todays(hug):
+    """The energy budget reads the water column's density and pressure for the pump; in a
+    one-level column of the vehicle's own density it gives today's numbers exactly, and in
+    the stratified sea the pump works against the column's in-situ pressure."""
+    from hugsim.energy import energy_budget
+    inputs = Inputs(buoyancy_change=Schedule.piecewise_constant([0.0, 100.0, 200.0],
+                                                                [-1.0, 1.0, -1.0]))
+    plain = GliderModel(hug, "longitudinal", actuators=True)
+    column = WaterColumn.uniform(hug.environment.water_density_kgm3,
+                                 hug.hydrostatics.reference_temperature_C,
+                                 gravity_ms2=hug.environment.gravity_ms2)
+    same = GliderModel(hug, "longitudinal", actuators=True,
+                       environment=Environment(water=column))
+    x0 = np.zeros(plain.n_states)
+    x0[1] = 30.0
+    a = energy_budget(simulate(plain, inputs, 300.0, x0, dt_s=1.0)).totals_J
+    b = energy_budget(simulate(same, inputs, 300.0, x0, dt_s=1.0)).totals_J
+    assert a == b and a["pump"] > 0.0
+    # in the summer column: each volume increase dV = d(Delta_B / (rho(z) g)) costs
+    # (p(z) + p_atm) dV / eta at the in-situ density and pressure, not the vehicle's
+    sea = summer_column()
+    model = GliderModel(float_vehicle(hug, 1026.0), "longitudinal", actuators=True,
+                        environment=Environment(water=sea))
+    run = simulate(model, inputs, 300.0, x0, dt_s=1.0)
+    z, db = run.state("z"), run.actuator("buoyancy_change")
+    g, eng = model.gravity_ms2, model.vehicle.energy
+    dv = np.diff(db / (np.interp(z, sea.depth_m, sea.density_kgm3) * g))
+    mid = 0.5 * (z[1:] + z[:-1])
+    p = np.interp(mid, sea.depth_m, sea.pressure_Pa) + eng.atmospheric_pressure_Pa
+    expected = np.sum(np.where(dv > 0, p * dv, 0.0)) / eng.pump_efficiency
+    assert energy_budget(run).totals_J["pump"] == pytest.approx(expected, rel=1e-12)
