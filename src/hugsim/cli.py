@@ -47,7 +47,7 @@ from .params import (
 )
 from .params.describe import describe_vehicle
 from .params.vehicle import CORIOLIS_CHOICES
-from .scenario import load_scenario, run_scenario, scenario_names
+from .scenario import environment_argument, load_scenario, run_scenario, scenario_names
 from .simulate import METHODS
 
 EXIT_OK, EXIT_DIVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
@@ -318,14 +318,6 @@ def _figure_options(parser) -> None:
                         help="resolution of PNG figures [dots per inch]")
 
 
-def _environment_arg(text: str | None) -> str | None:
-    """An environment argument: a file path made absolute (the mission file's folder does
-    not apply to it), a built-in name as it is."""
-    if text is None or not text.endswith(".toml"):
-        return text
-    return str(Path(text).resolve())
-
-
 def _current_arg(text: str) -> tuple[float, float, float]:
     from .model import check_current
     try:
@@ -525,7 +517,7 @@ def _mission_command(args) -> int:
                          "--list, or a mission .toml file)")
     mission = load_mission(args.mission)
     changes = {k: v for k, v in (("current_ms", args.current),
-                                 ("environment", _environment_arg(args.environment)),
+                                 ("environment", environment_argument(args.environment)),
                                  ("ballast_depth_m", args.ballast_depth)) if v is not None}
     if changes:
         mission = dataclasses.replace(mission, **changes)

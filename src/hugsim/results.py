@@ -241,9 +241,10 @@ class SimResult:
             out["pressure"] = (gsw.p_from_z(-s[:, _Z], lat), {
                 "units": "dbar", "standard_name": "sea_water_pressure",
                 "long_name": "sea pressure at the vehicle (TEOS-10 gsw.p_from_z)"})
-        if self.model.environment.water is not None:
+        water = self.model.environment.water
+        if water is not None:  # the column's own interpolation, as the kernels read it
             out["sea_water_density"] = (
-                np.array([self.model.density_at(z) for z in s[:, _Z]]),
+                np.asarray(water.at(s[:, _Z])[0], dtype=float),
                 {"units": "kg m-3", "standard_name": "sea_water_density",
                  "long_name": "in-situ density of the water at the vehicle"})
         return out

@@ -403,8 +403,7 @@ def run_scenario(scenario: Scenario | str | Path, *,
                                      actuators=actuators, free_surface=free_surface,
                                      current_ms=None if current_ms is None
                                      else tuple(current_ms),
-                                     environment=None if environment is None
-                                     else _environment_override(environment))
+                                     environment=environment_argument(environment))
     check_scenario(scenario)
     veh = given or load_vehicle(scenario.vehicle, allow_unphysical=allow_unphysical)
     if signs is not None:
@@ -424,8 +423,11 @@ def run_scenario(scenario: Scenario | str | Path, *,
     return dataclasses.replace(result, scenario=scenario, place=scenario.place)
 
 
-def _environment_override(environment):
-    if isinstance(environment, Environment):
+def environment_argument(environment):
+    """An environment given to a run from outside its file (the Python API, the command
+    line): an Environment as it is, a file path made absolute (the file's own folder does
+    not apply to it), a built-in name as it is; None stays None."""
+    if environment is None or isinstance(environment, Environment):
         return environment
     return str(Path(environment).resolve()) if str(environment).endswith(".toml") \
         else str(environment)

@@ -81,7 +81,7 @@ def hydrodynamic_forces(u, v, w, p, q, r, prm):
 
 
 @kernel(inline="always")
-def current_acceleration_forces(t, x, water, weight, buoyancy, g, xg, yg, zg, prm, work):
+def current_acceleration_forces(t, x, water, buoyancy, g, xg, yg, zg, prm, work):
     """The current at the vehicle into work[WORK_CURRENT:], and the forces of its change
     along the path (the module docstring): -[(m - B/g) a_c; (m r_g - (B/g) r_b) x a_c]
     with a_c = R^T (dv_c/dt + dv_c/dz z_dot), zero for a constant current."""
@@ -134,8 +134,8 @@ def generalized_forces(t, x, inputs, prm, water, work):
     g0, g1, g2, g3, g4, g5 = restoring_vector(phi, theta, weight, buoyancy, xg, yg, zg,
                                               prm[L.P_XB], prm[L.P_YB], prm[L.P_ZB])
     t0, t1, t2, t3, t4, t5 = control_forces(u, v, w, inputs, prm)
-    a0, a1, a2, a3, a4, a5 = current_acceleration_forces(t, x, water, weight, buoyancy, g,
-                                                         xg, yg, zg, prm, work)
+    a0, a1, a2, a3, a4, a5 = current_acceleration_forces(t, x, water, buoyancy, g, xg, yg,
+                                                         zg, prm, work)
     sc, sg = prm[L.P_CORIOLIS_SIGN], prm[L.P_RESTORING_SIGN]
     tau = L.WORK_TAU
     work[tau + 0] = -sc * c0 + d0 - sg * g0 + t0 + a0

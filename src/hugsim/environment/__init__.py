@@ -51,10 +51,6 @@ class Environment:
             (empty, empty, np.empty((0, 0, 3)))
         return Water(*(np.ascontiguousarray(a, dtype=float) for a in column + table))
 
-    def density_at(self, depth_m, default_kgm3: float):
-        """In-situ density [kg/m^3] at ``depth_m``; ``default_kgm3`` without a column."""
-        return self.water.at(depth_m)[0] if self.water else default_kgm3 + 0.0 * depth_m
-
     def summary(self) -> str:
         """One line for result files: the environment's name, or what it holds."""
         if self.name:

@@ -46,7 +46,7 @@ def _join(where: str, name: str) -> str:
     return f"{where} {name}" if where.endswith(":") else f"{where}.{name}"
 
 
-def _array(field: str, values) -> np.ndarray:
+def finite_array(field: str, values) -> np.ndarray:
     """``values`` as a new 1-D float64 array of 1 to MAX_LEVELS finite numbers."""
     if not isinstance(values, np.ndarray) and hasattr(values, "__array__"):
         values = np.asarray(values)  # an xarray or pandas column
@@ -83,7 +83,7 @@ def _within(field: str, values: np.ndarray, low: float, high: float, allowed: st
 
 
 def _depths(field: str, values) -> np.ndarray:
-    z = _array(field, values)
+    z = finite_array(field, values)
     negative = np.flatnonzero(z < 0)
     if negative.size:
         i = int(negative[0])
@@ -94,18 +94,25 @@ def _depths(field: str, values) -> np.ndarray:
         i = int(deep[0])
         raise EnvironmentConfigError(f"{field}[{i}] = {shown(float(z[i]))} is deeper than any "
                                      f"ocean (at most {MAX_DEPTH_M:g} m)")
-    steps = np.flatnonzero(np.diff(z) <= 0)
+    return increasing(field, z, "depths")
+
+
+def increasing(field: str, values: np.ndarray, what: str = "values") -> np.ndarray:
+    """``values`` if they increase strictly (knots of a table), else an error naming the
+    first one that does not."""
+    steps = np.flatnonzero(np.diff(values) <= 0)
     if steps.size:
         i = int(steps[0]) + 1
-        raise EnvironmentConfigError(f"{field}: depths must increase strictly; {field}[{i}] = "
-                                     f"{shown(float(z[i]))} follows {shown(float(z[i - 1]))}")
-    return z
+        raise EnvironmentConfigError(
+            f"{field}: {what} must increase strictly; {field}[{i}] = "
+            f"{shown(float(values[i]))} follows {shown(float(values[i - 1]))}")
+    return values
 
 
 def _profile(field: str, values, z: np.ndarray, low: float, high: float,
              allowed: str) -> np.ndarray:
     """One property at the levels ``z``: as many values, each within [low, high]."""
-    out = _array(field, values)
+    out = finite_array(field, values)
     if out.size != z.size:
         raise EnvironmentConfigError(f"{field} has {out.size} values but depth_m has {z.size}; "
                                      "one value per level is needed")
@@ -491,4 +498,4 @@ def _read_netcdf(path: Path, where: str, lat, lon, bin_m: float):
     return dict(zip(["depth_m", *keys], [z, *values], strict=True)), lat, lon, label
 
 
-__all__ = ["MAX_DEPTH_M", "MAX_LEVELS", "WaterColumn"]
+__all__ = ["MAX_DEPTH_M", "MAX_LEVELS", "WaterColumn", "finite_array", "increasing"]

@@ -17,36 +17,19 @@ import numpy as np
 
 from ..checks import finite_float, shown
 from ..errors import MissingFileError
+from .column import finite_array, increasing
 from .errors import EnvironmentConfigError
 
 # The strongest ocean currents (the Gulf Stream, tidal races) run at about 2.5-5 m/s.
 MAX_CURRENT_MS = 10.0
-MAX_KNOTS = 100_000
 COMPONENTS = ("north_ms", "east_ms", "down_ms")
 _TABLE_KEYS = {"depth_m", "times_s", "file", *COMPONENTS}
 
 
-def _knots(where: str, name: str, values) -> np.ndarray:
-    """A strictly increasing 1-D array of finite numbers."""
-    if not isinstance(values, list | tuple | np.ndarray) or len(values) == 0:
-        raise EnvironmentConfigError(f"{where}.{name} = {shown(values)} must be a non-empty "
-                                     "list of numbers")
-    if len(values) > MAX_KNOTS:
-        raise EnvironmentConfigError(f"{where}.{name} has {len(values)} values; at most "
-                                     f"{MAX_KNOTS} are allowed")
-    out = np.empty(len(values))
-    for k, v in enumerate(values):
-        f = finite_float(v)
-        if f is None:
-            raise EnvironmentConfigError(f"{where}.{name}[{k}] = {shown(v)} must be a finite "
-                                         "number")
-        out[k] = f
-    bad = np.flatnonzero(np.diff(out) <= 0.0)
-    if bad.size:
-        k = int(bad[0]) + 1
-        raise EnvironmentConfigError(f"{where}.{name} must increase strictly: {name}[{k}] = "
-                                     f"{out[k]:g} follows {out[k - 1]:g}")
-    return out
+def _knots(where: str, name: str, values, what: str) -> np.ndarray:
+    """A strictly increasing 1-D array of finite numbers (the water column's checks)."""
+    field = f"{where}.{name}"
+    return increasing(field, finite_array(field, values), what)
 
 
 @dataclass(frozen=True)
@@ -66,8 +49,10 @@ class CurrentTable:
 
     def __post_init__(self):
         where = "current"
-        times = _knots(where, "times_s", list(np.asarray(self.times_s, dtype=float).ravel()))
-        depth = _knots(where, "depth_m", list(np.asarray(self.depth_m, dtype=float).ravel()))
+        times = _knots(where, "times_s", np.asarray(self.times_s, dtype=float).ravel(),
+                       "times")
+        depth = _knots(where, "depth_m", np.asarray(self.depth_m, dtype=float).ravel(),
+                       "depths")
         if depth[0] < 0.0:
             raise EnvironmentConfigError(f"current.depth_m[0] = {depth[0]:g} must be >= 0 "
                                          "(depth, positive down)")
@@ -116,8 +101,8 @@ class CurrentTable:
         if "depth_m" not in table or not any(c in table for c in COMPONENTS):
             raise EnvironmentConfigError(f"{where}: needs depth_m and at least one of "
                                          f"{', '.join(COMPONENTS)}, or file")
-        depth = _knots(where, "depth_m", table["depth_m"])
-        times = _knots(where, "times_s", table["times_s"]) if "times_s" in table \
+        depth = _knots(where, "depth_m", table["depth_m"], "depths")
+        times = _knots(where, "times_s", table["times_s"], "times") if "times_s" in table \
             else np.zeros(1)
         vel = np.zeros((times.size, depth.size, 3))
         for c, name in enumerate(COMPONENTS):
