@@ -35,9 +35,9 @@ from .ensemble import nominal_value, resolve_path, vary_vehicle
 from .errors import UserError, failure_text
 from .files import builtin_names, read_toml, resolve_builtin
 from .model import STATE_NAMES_6DOF
-from .outputs import result_file
+from .outputs import result_file, write_file
 from .params import Vehicle, load_vehicle, validate_vehicle
-from .params.write import vehicle_to_toml, written_by
+from .params.write import vehicle_to_toml
 from .scenario import Scenario, load_scenario, run_scenario
 
 METHODS = ("least_squares", "differential_evolution")
@@ -290,20 +290,15 @@ class CalibrationResult:
                          f"penalised; the first: {self.failures[0]}")
         return "\n".join(lines)
 
-    def write_preset(self, path: str | Path) -> Path:
+    def write_preset(self, path: str | Path, *, force: bool = False) -> Path:
         """Write the calibrated vehicle with a provenance header (targets, free
         parameters, residuals, date, hugsim version) and a ``[provenance]`` table.
 
-        An existing file at ``path`` is replaced only if it is a vehicle file written by
-        ``hugsim calibrate`` (its ``[provenance]`` says so); the file appears whole or not
-        at all (:func:`hugsim.outputs.result_file`).
+        An existing file at ``path`` is replaced only if ``hugsim calibrate`` wrote it and
+        nobody changed it since (or with ``force``); the file appears whole or not at all
+        (:func:`hugsim.outputs.result_file`).
         """
-        path = Path(path)
-        text = self.preset_text(path)
-        with result_file(path, recognise=is_calibrated_preset,
-                         what=CALIBRATED_PRESET) as staged:
-            staged.write_text(text)
-        return path
+        return write_file(path, self.preset_text(path), kind=CALIBRATED_PRESET, force=force)
 
     def preset_text(self, path: str | Path) -> str:
         """The text of the calibrated vehicle file that :meth:`write_preset` writes at
@@ -345,12 +340,6 @@ class CalibrationResult:
 PROVENANCE_WRITER = "hugsim calibrate"
 CALIBRATED_PRESET = "calibrated vehicle file"
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
-
-
-def is_calibrated_preset(path: Path) -> bool:
-    """True if ``path`` is a vehicle file that ``hugsim calibrate`` wrote (its
-    ``[provenance]`` table says so), which a new calibration may replace."""
-    return written_by(path) == PROVENANCE_WRITER
 
 
 def check_preset_name(name, where: str) -> str:
@@ -602,18 +591,18 @@ def calibrate_from_config(path: str | Path) -> CalibrationResult:
     return result
 
 
-def calibrate_to_file(path: str | Path, output: str | Path | None = None
-                      ) -> tuple[CalibrationResult, Path]:
+def calibrate_to_file(path: str | Path, output: str | Path | None = None, *,
+                      force: bool = False) -> tuple[CalibrationResult, Path]:
     """Run the calibration of a TOML file and write the calibrated vehicle file.
 
     ``output`` defaults to ``results/NAME.toml`` (NAME: the config's calibration.name). The
     destination is checked and locked before the fit starts: an existing file is replaced
-    only if ``hugsim calibrate`` wrote it (:func:`is_calibrated_preset`), and it appears
-    whole or not at all (:func:`hugsim.outputs.result_file`).
+    only if ``hugsim calibrate`` wrote it and nobody changed it since (or with ``force``),
+    and it appears whole or not at all (:func:`hugsim.outputs.result_file`).
     """
     base, free, targets, options = load_config(path)
     output = Path(output) if output is not None else Path("results") / f"{options['name']}.toml"
-    with result_file(output, recognise=is_calibrated_preset, what=CALIBRATED_PRESET) as staged:
+    with result_file(output, kind=CALIBRATED_PRESET, force=force) as staged:
         result = calibrate(base, free, targets, **options)
         result.config_path = str(path)
         staged.write_text(result.preset_text(output))

@@ -32,7 +32,6 @@ import dataclasses
 import functools
 import math
 import os
-import re
 import sys
 import traceback
 import warnings
@@ -42,7 +41,7 @@ from ._version import __version__
 from .errors import UserError
 from .files import BUILTIN_FOLDERS, copy_builtin
 from .model import MODEL_KINDS
-from .outputs import result_directory
+from .outputs import check_output_file, file_name_part, result_directory
 from .params import (
     UnphysicalVehicleWarning,
     VehicleFileError,
@@ -180,7 +179,11 @@ def _parser() -> argparse.ArgumentParser:
                     "request exits 2 naming the limit and by how much.")
     trim.add_argument("case", choices=TRIM_CASES)
     _add_trim_options(trim)
-    trim.add_argument("--json", type=Path, metavar="FILE", help="also write the point as JSON")
+    trim.add_argument("--json", type=Path, metavar="FILE",
+                      help="also write the point as JSON (checked before the trim; an "
+                           "existing file is replaced only if hugsim wrote it as a trim "
+                           "point and it is unchanged)")
+    _force_option(trim)
 
     lin = sub.add_parser(
         "linearize", help="linearize about an operating point: modes and stability",
@@ -203,7 +206,10 @@ def _parser() -> argparse.ArgumentParser:
                           "[actuators] table): one more state per actuator, the inputs "
                           "become commands (default: the scenario's actuators, else off)")
     lin.add_argument("--save", type=Path, metavar="FILE",
-                     help="write A, B, C, D with names and units (.npz, .json or .mat)")
+                     help="write A, B, C, D with names and units (.npz, .json or .mat; "
+                          "checked before the linearization; an existing file is replaced "
+                          "only if hugsim wrote it as a linear model and it is unchanged)")
+    _force_option(lin)
     lin.add_argument("--validity", action="store_true",
                      help="also print the linear range: for each input, the largest step "
                           "(%% of its travel) for which the linear and nonlinear step "
@@ -242,10 +248,14 @@ def _parser() -> argparse.ArgumentParser:
                      "one by name (hug-paper-calibrated: how that preset was made)")
     cal.add_argument("-o", "--output", type=Path, metavar="OUT.toml",
                      help="vehicle file to write (default results/<name>.toml); an existing "
-                          "file is replaced only if hugsim calibrate wrote it")
+                          "file is replaced only if hugsim calibrate wrote it and it is "
+                          "unchanged")
+    _force_option(cal)
     sweep.add_argument("-o", "--output", type=Path, metavar="OUT.nc",
                        help="netCDF file to write (default results/<config name>.nc); an "
-                            "existing file is replaced only if it is a hugsim sweep")
+                            "existing file (and figure) is replaced only if hugsim sweep "
+                            "wrote it and it is unchanged")
+    _force_option(sweep)
     sweep.add_argument("--no-figure", action="store_true",
                        help="skip the figure (OUT.png: the metrics against the varied "
                             "parameters, or their histograms)")
@@ -296,7 +306,9 @@ def _parser() -> argparse.ArgumentParser:
     idf.add_argument("config", type=Path, help="identification .toml file")
     idf.add_argument("-o", "--output", type=Path, metavar="VEHICLE.toml", default=None,
                      help="vehicle file to write (default NAME.toml beside the config); an "
-                          "existing file is replaced only if hugsim identify wrote it")
+                          "existing file is replaced only if hugsim identify wrote it and it "
+                          "is unchanged")
+    _force_option(idf)
     cp = sub.add_parser(
         "copy", help="copy a built-in vehicle, scenario, mission, environment or "
                      "calibration file to edit it",
@@ -304,13 +316,15 @@ def _parser() -> argparse.ArgumentParser:
         description="Write a built-in file unchanged (its comments and sources with it) "
                     "into the current folder, or to -o, to start your own from it; "
                     "hugsim takes the copy's path wherever it takes the built-in's name. "
-                    "An existing file is never replaced.",
+                    "An existing file is replaced only if it is an earlier, unedited copy "
+                    "(or with --force).",
         epilog="Example: hugsim copy vehicle hug-consistent -o my-glider.toml")
     cp.add_argument("kind", choices=tuple(BUILTIN_FOLDERS), help="the kind of file")
     cp.add_argument("name", help="the built-in's name (see hugsim vehicle list, hugsim "
                                  "scenarios, hugsim mission --list)")
     cp.add_argument("-o", "--output", type=Path, metavar="PATH", default=None,
                     help="file or folder to write (default: ./NAME.toml)")
+    _force_option(cp)
     exp = sub.add_parser(
         "export", help="write a run or mission in a glider community format (OG1.0)",
         formatter_class=_HelpWithDefaults,
@@ -323,7 +337,10 @@ def _parser() -> argparse.ArgumentParser:
                      help="a folder written by hugsim run or hugsim mission, or its run.nc")
     exp.add_argument("-o", "--output", type=Path, metavar="OUT.nc", default=None,
                      help="file to write (default: the OG1 name <id>.nc in the current "
-                          "folder); an existing file is replaced only if hugsim wrote it")
+                          "folder, the id made a safe file name); an existing file is "
+                          "replaced only if hugsim exported it and it is unchanged (a "
+                          "default name: only if exported from the same run file)")
+    _force_option(exp)
     exp.add_argument("--start-time", metavar="ISO8601",
                      help="UTC start time (e.g. 2025-06-15T12:00:00Z) of a run without one")
     exp.add_argument("--start-latitude", type=float, metavar="DEG",
@@ -383,6 +400,12 @@ def _format_option(parser, what: str) -> None:
                              "also og1.nc, the run as an OceanGliders OG1.0 file (needs the "
                              f"{what}'s start_time, start_latitude_deg and "
                              "start_longitude_deg; see hugsim export)")
+
+
+def _force_option(parser) -> None:
+    parser.add_argument("--force", action="store_true",
+                        help="replace an existing output file even if hugsim did not write "
+                             "it or it was changed since (never a folder or a link)")
 
 
 def _og1_place_check(place, where: str) -> None:
@@ -476,31 +499,31 @@ def main(argv: list[str] | None = None) -> int:
             return _mission_command(args)
         if args.command == "calibrate":
             from .calibrate import calibrate_to_file
-            result, out = calibrate_to_file(args.config, args.output)
+            result, out = calibrate_to_file(args.config, args.output, force=args.force)
             print(result.report())
             print(f"wrote {out}")
             return EXIT_OK if result.success else EXIT_DIVERGED
         if args.command == "identify":
             from .identify import identify_to_file
-            run, out = identify_to_file(args.config, args.output)
+            run, out = identify_to_file(args.config, args.output, force=args.force)
             print(run.report())
             print(f"wrote {out}")
             return EXIT_OK
         if args.command == "copy":
-            path = copy_builtin(args.kind, args.name, args.output)
+            path = copy_builtin(args.kind, args.name, args.output, force=args.force)
             print(f"{path}: the built-in {args.kind} {args.name}, to edit")
             return EXIT_OK
         if args.command == "export":
             from .export import export_og1
             out = export_og1(args.source, args.output, start_time=args.start_time,
                              latitude_deg=args.start_latitude,
-                             longitude_deg=args.start_longitude)
+                             longitude_deg=args.start_longitude, force=args.force)
             print(f"wrote {out}")
             return EXIT_OK
         if args.command == "sweep":
             from .ensemble import run_sweep_cli
             out = args.output or Path("results") / f"{args.config.stem}.nc"
-            print(run_sweep_cli(args.config, out, dpi=args.dpi,
+            print(run_sweep_cli(args.config, out, dpi=args.dpi, force=args.force,
                                 figure_format=None if args.no_figure else args.figure_format))
             return EXIT_OK
         return _vehicle(args)
@@ -545,7 +568,7 @@ def _run(args) -> int:
     if args.output_dir is not None:
         out = args.output_dir
     else:
-        tag = re.sub(r"[^A-Za-z0-9._-]", "_", vehicle.name).lstrip(".")
+        tag = file_name_part(vehicle.name)
         out = Path("results") / (scenario.name if own_vehicle else f"{scenario.name}_{tag}")
     with result_directory(out, kind="run") as staged:
         with warnings.catch_warnings(record=True) as more:
@@ -701,21 +724,22 @@ def _load_model(vehicle, kind, allow_unphysical, actuators=False):
 
 
 def _trim_command(args) -> int:
-    import json
-
     from .analysis import TrimCase
+    from .analysis.trim import TRIM_POINT_FILE
     case = TrimCase(args.case, glide_angle_deg=args.glide_angle, speed_ms=args.speed,
                     pitch_control=args.pitch_control, rudder_deg=args.rudder,
                     mass_roll_deg=args.mass_roll, turn_rate_degs=args.turn_rate,
                     steer_with=args.steer_with, buoyancy_change_N=args.buoyancy,
                     mass_shift_m=args.mass_shift, thrust=args.thrust,
                     elevator_deg=args.elevator)
+    if args.json is not None:  # a bad output costs no trim
+        check_output_file(args.json, kind=TRIM_POINT_FILE, force=args.force)
     model = _load_model(args.vehicle, args.model or case.model_kind, args.allow_unphysical,
                         args.actuators)
     op = case.solve(model)
     print(op.report())
     if args.json is not None:
-        args.json.write_text(json.dumps(op.summary(), indent=2) + "\n")
+        op.save(args.json, force=args.force)
         print(f"  written to {args.json}")
     return EXIT_OK
 
@@ -736,9 +760,12 @@ def _linearize_command(args) -> int:
         vehicle, kind = args.target, args.model or "longitudinal"
     else:
         vehicle, kind = scenario.vehicle, args.model or scenario.kind
-    if args.save is not None and args.save.suffix not in (".npz", ".json", ".mat"):
-        raise UserError(f"--save {args.save}: unknown matrix file type {args.save.suffix!r} "
-                         "(use .npz, .json or .mat)")
+    if args.save is not None:  # a bad output costs no linearization
+        from .analysis.linearize import LINEAR_MODEL_FILE, MATRIX_SUFFIXES
+        if args.save.suffix not in MATRIX_SUFFIXES:
+            raise UserError(f"--save {args.save}: unknown matrix file type "
+                            f"{args.save.suffix!r} (use {', '.join(MATRIX_SUFFIXES)})")
+        check_output_file(args.save, kind=LINEAR_MODEL_FILE, force=args.force)
     if not 0 < args.validity_tolerance < 100:
         raise UserError(f"--validity-tolerance {args.validity_tolerance:g}: must be a "
                          "percentage in (0, 100)")
@@ -772,7 +799,7 @@ def _linearize_command(args) -> int:
             op, tolerance=args.validity_tolerance / 100, t_end_s=args.validity_horizon,
             linear_model=lin)))
     if args.save is not None:
-        lin.save(args.save)
+        lin.save(args.save, force=args.force)
         print(f"matrices written to {args.save}")
     return EXIT_OK
 

@@ -42,9 +42,12 @@ from .flightdata.variables import (
     flight_dataset,
     pressure_from_depth,
 )
-from .outputs import result_file
+from .outputs import file_name_part, file_sha256, result_file
 
-__all__ = ["MISSION_PHASES_OG1", "export_og1", "is_og1_file", "og1_of_run", "run_track"]
+__all__ = ["MISSION_PHASES_OG1", "OG1_FILE", "export_og1", "og1_of_run", "run_track"]
+
+#: The kind of file an export writes (:func:`hugsim.outputs.result_file`).
+OG1_FILE = "OG1 file"
 
 #: OG1 PHASE of each mission phase (hugsim.mission.PHASES).
 MISSION_PHASES_OG1 = {"descent": DESCENT, "ascent": ASCENT, "inflection": INFLECTION,
@@ -169,19 +172,6 @@ def og1_of_run(ds: xr.Dataset, *, start_time=None, latitude_deg=None,
     return og1_dataset(track, platform, data_mode="simulated", simulated=True)
 
 
-def is_og1_file(path: Path) -> bool:
-    """True if ``path`` is an OG1 file that hugsim wrote (an export may replace it)."""
-    import h5py
-
-    try:
-        with h5py.File(path, "r") as f:
-            conventions = str(f.attrs.get("Conventions", ""))
-            source = str(f.attrs.get("source", ""))
-    except (OSError, ValueError):
-        return False
-    return "OG-1.0" in conventions and source.startswith("hugsim")
-
-
 def _run_file(source: Path) -> Path:
     path = source / "run.nc" if source.is_dir() else source
     if not path.is_file():
@@ -190,7 +180,7 @@ def _run_file(source: Path) -> Path:
 
 
 def export_og1(source: str | Path, output: str | Path | None = None, *, start_time=None,
-               latitude_deg=None, longitude_deg=None) -> Path:
+               latitude_deg=None, longitude_deg=None, force: bool = False) -> Path:
     """Write the OG1.0 file of a hugsim run or mission.
 
     Parameters
@@ -199,8 +189,11 @@ def export_og1(source: str | Path, output: str | Path | None = None, *, start_ti
         A run's ``run.nc``, or the folder ``hugsim run`` or ``hugsim mission`` wrote.
     output
         The file to write; by default the OG1 file name ``<id>.nc`` in the current
-        folder. An existing file is replaced only if it is an OG1 file of hugsim's, and
-        the new one appears whole or not at all (:func:`hugsim.outputs.result_file`).
+        folder (the id made one safe file name: :func:`hugsim.outputs.file_name_part`).
+        An existing file is replaced only if hugsim exported it and nobody changed it
+        since, and a default name only by an export of the same run file (two runs of one
+        vehicle from one start time share an id); ``force`` replaces it whatever it is.
+        The new file appears whole or not at all (:func:`hugsim.outputs.result_file`).
     start_time, latitude_deg, longitude_deg
         For a run without a start time or position (see :func:`run_track`).
 
@@ -216,7 +209,11 @@ def export_og1(source: str | Path, output: str | Path | None = None, *, start_ti
                              longitude_deg=longitude_deg)
     except (OSError, KeyError) as exc:
         raise UserError(f"{path}: not a hugsim run file ({exc})") from None
-    out = Path(output) if output is not None else Path(f"{og1.attrs['id']}.nc")
-    with result_file(out, recognise=is_og1_file, what="OG1 file") as staged:
+    if output is not None:
+        out, source_id = Path(output), None
+    else:  # a name derived from the data: one safe component, kept for this run file
+        out, source_id = Path(f"{file_name_part(og1.attrs['id'])}.nc"), file_sha256(path)
+    with result_file(out, kind=OG1_FILE, force=force, source=source_id,
+                     source_label=str(path)) as staged:
         og1_to_netcdf(og1, staged)
     return out

@@ -1,6 +1,6 @@
 """The package's built-in TOML files (vehicle presets, scenarios, missions) and reading
-TOML with errors that name the file. Imports only hugsim.errors, so every layer may use
-it.
+TOML with errors that name the file. Imports only hugsim.errors, hugsim.checks and
+hugsim.outputs, so every layer above those may use it.
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from pathlib import Path
 
 from .checks import shown, too_long_name
 from .errors import MissingFileError, OutputPathError, UserError
+from .outputs import write_file
 
 #: The kinds of built-in file, and their folders in the package.
 BUILTIN_FOLDERS = {"vehicle": "data/vehicles", "scenario": "data/scenarios",
@@ -77,7 +78,8 @@ def read_toml(path: Path, error: type[Exception], label: str | None = None) -> d
         raise error(f"{where}: not valid TOML: nested too deeply") from None
 
 
-def copy_builtin(kind: str, name: str, destination: str | Path | None = None) -> Path:
+def copy_builtin(kind: str, name: str, destination: str | Path | None = None, *,
+                 force: bool = False) -> Path:
     """Copy a built-in file, unchanged (its comments and sources with it), to edit it.
 
     Parameters
@@ -88,8 +90,9 @@ def copy_builtin(kind: str, name: str, destination: str | Path | None = None) ->
         The built-in's name (``hugsim vehicle list``, ``hugsim scenarios``, ...).
     destination
         The file to write, or a folder to write ``NAME.toml`` in (default: ``NAME.toml``
-        in the current folder). An existing file is never replaced: one with the same
-        content is left as it is, any other is an error.
+        in the current folder). A file that already holds the built-in is left as it is;
+        any other existing file is replaced only if it is an earlier copy that nobody has
+        edited (:func:`hugsim.outputs.result_file`), or with ``force``.
 
     Returns
     -------
@@ -105,16 +108,16 @@ def copy_builtin(kind: str, name: str, destination: str | Path | None = None) ->
                         f"{', '.join(builtin_names(folder))}")
     content = (builtin_dir(folder) / f"{name}.toml").read_bytes()
     out = Path(destination) if destination is not None else Path(f"{name}.toml")
-    if out.is_dir():
-        out = out / f"{name}.toml"
+    long = too_long_name(out)
+    if long is not None:
+        raise OutputPathError(f"cannot write {shown(str(out))}: the name {shown(long, 30)} is "
+                              f"{len(long.encode())} bytes long; file names are at most "
+                              "255 bytes")
     try:
-        with open(out, "xb") as f:  # exclusive: never replaces a file
-            f.write(content)
-    except FileExistsError:
-        if out.is_file() and out.read_bytes() == content:
-            return out
-        raise OutputPathError(f"{out} exists; hugsim does not replace it (choose another "
-                              "name, or remove it yourself)") from None
+        if out.is_dir():
+            out = out / f"{name}.toml"
+        if out.is_file() and not out.is_symlink() and out.read_bytes() == content:
+            return out  # already the copy: nothing to write
     except OSError as exc:
-        raise OutputPathError(f"cannot write {out}: {exc.strerror or exc}") from None
-    return out
+        raise OutputPathError(f"cannot write {shown(str(out))}: {exc.strerror or exc}") from None
+    return write_file(out, content, kind=f"copy of a built-in {kind} file", force=force)

@@ -1,47 +1,70 @@
 """Writing results without destroying anything that hugsim did not write.
 
-:func:`result_directory` (a run's or a mission's folder) and :func:`result_file` (a sweep's
-netCDF file, a calibrated vehicle file) are context managers: they check the destination
-before any work is done, hold a lock on it for the whole job, hand out a hidden staging
-location beside it, and only when the job succeeded put the staged result in place by a
-rename. The guarantees (``docs/reliability.md``):
+:func:`result_directory` (a run's or a mission's folder) and :func:`result_file` (every
+single file: a sweep's netCDF file and figure, a calibrated or identified vehicle file, a
+trim point, a linear model, an OG1 export, a copy of a built-in) are context managers:
+they check the destination before any work is done, hold a lock on it for the whole job,
+hand out a hidden staging location beside it, and only when the job succeeded put the
+staged result in place by a rename. The guarantees (``docs/reliability.md``):
 
-* A result directory is recognised by its marker file :data:`MARKER` (JSON: what wrote it,
-  and the name and SHA-256 of every file it wrote), never by what its files contain. A
-  directory holding anything else, or a file changed since hugsim wrote it, is refused; so
-  is an existing file that ``recognise`` does not accept as hugsim's, a symbolic link, and
-  the working directory or one of its parents.
+* A result is recognised by the hashes hugsim recorded when it wrote it, never by what
+  its files contain. A result directory carries its marker file :data:`MARKER` (JSON: what
+  wrote it, and the name and SHA-256 of every file it wrote); a single file is listed, with
+  its SHA-256 and its kind, in the folder's record :data:`REGISTRY`. A directory holding
+  anything else, a file changed since hugsim wrote it, a file hugsim did not write (or
+  wrote as another kind of output) is refused; a single file may be replaced anyway when
+  the caller asks (``force``, the command line's ``--force``). A symbolic link, and the
+  working directory or one of its parents, are always refused.
 * The old result is replaced in one step: an atomic exchange of the two directories
   (Linux ``renameat2(RENAME_EXCHANGE)``), or else rename aside, rename into place; a file by
   ``os.replace``. A process killed at any moment leaves the old result whole or the new one.
 * One writer per location: an exclusive ``flock`` on a hidden sibling lock file; a second
   writer is refused at once (:class:`~hugsim.errors.OutputPathError`), before its work.
-* Staging folders and files left by a killed job are removed by the next job writing the
-  same location; folders created for an output are removed again if the job fails.
+* The lock file is also the job's journal: every staging name is written to it before the
+  staging file or folder is created. The next job writing the same location removes
+  exactly what a killed job's journal lists (and puts back a result it had moved aside),
+  so a file of the user's that merely looks like a staging name is never touched.
 
 Every file-system problem (an unwritable folder, a file where a folder is expected, a name
 too long, a full disk) is raised as :class:`~hugsim.errors.OutputPathError` naming the path.
+Names derived from data (a vehicle's name in a default file name) go through
+:func:`file_name_part` first, so that they stay one path component.
 """
 
 from __future__ import annotations
 
 import ctypes
 import errno
+import fcntl  # POSIX: hugsim's supported platforms (docs/reliability.md)
 import hashlib
 import json
 import os
+import re
+import secrets
 import shutil
-import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 
 from ._version import __version__
+from .checks import NAME_MAX
 from .errors import OutputPathError, UserError
 
 MARKER = ".hugsim-result"
-NAME_MAX = 255  # bytes in one path component (Linux, macOS, Windows)
+#: The record, in each folder hugsim writes single files to, of what it wrote there.
+REGISTRY = ".hugsim-files"
+PATH_MAX = 4096  # bytes in a whole path (Linux)
+FORCE_HINT = "give --force (force=True) to replace it anyway, or choose a new name"
+
+
+def file_name_part(text: str, *, fallback: str = "hugsim") -> str:
+    """``text`` (a name read from data: a vehicle's, a run's identifier) as one safe path
+    component: every character but letters, digits, ``.``, ``_`` and ``-`` becomes ``_``,
+    leading dots are dropped (no ``..``, no hidden file), at most 200 bytes."""
+    name = re.sub(r"[^A-Za-z0-9._-]", "_", text).lstrip(".")[:200]
+    return name or fallback
 
 
 def _tag(out: Path) -> str:
@@ -55,7 +78,8 @@ def _sibling(out: Path, role: str) -> Path:
     return out.parent / f"{_tag(out)}-{role}"
 
 
-def _sha256(path: Path) -> str:
+def file_sha256(path: Path) -> str:
+    """The SHA-256 of a file's bytes (hex)."""
     h = hashlib.sha256()
     with open(path, "rb") as f:
         for block in iter(lambda: f.read(1 << 20), b""):
@@ -78,6 +102,20 @@ def read_marker(directory: Path) -> dict | None:
     return marker
 
 
+def read_registry(folder: Path) -> dict[str, dict]:
+    """The single files hugsim wrote in ``folder``: name -> ``{"sha256", "kind", ...}``
+    (empty if the folder has no valid :data:`REGISTRY`)."""
+    try:
+        data = json.loads((Path(folder) / REGISTRY).read_text())
+    except (OSError, UnicodeDecodeError, ValueError):
+        return {}
+    files = data.get("files") if isinstance(data, dict) else None
+    if not isinstance(files, dict):
+        return {}
+    return {name: entry for name, entry in files.items()
+            if isinstance(entry, dict) and isinstance(entry.get("sha256"), str)}
+
+
 def _why_not_replaceable(out: Path) -> str | None:
     """Why the existing directory ``out`` must not be replaced, or None if it may be."""
     entries = sorted(os.listdir(out))
@@ -94,10 +132,35 @@ def _why_not_replaceable(out: Path) -> str | None:
         return "holds files hugsim did not write: " + _few(foreign)
     changed = [name for name, digest in listed.items() if (out / name).exists()
                and ((out / name).is_symlink() or not (out / name).is_file()
-                    or _sha256(out / name) != digest)]
+                    or file_sha256(out / name) != digest)]
     if changed:
         return "holds files changed since hugsim wrote them: " + _few(changed)
     return None
+
+
+def _why_not_replaceable_file(out: Path, kind: str, source: str | None) -> str | None:
+    """Why the existing file ``out`` must not be replaced by a ``kind`` (from ``source``),
+    or None if hugsim wrote it as that kind and nobody changed it since."""
+    entry = read_registry(out.parent).get(out.name)
+    if entry is None:
+        return "exists and hugsim did not write it"
+    if file_sha256(out) not in (entry["sha256"], entry.get("replacing_sha256")):
+        return "has changed since hugsim wrote it"
+    if entry.get("kind") != kind:
+        return f"is a {entry.get('kind')} that hugsim wrote, not a {kind}"
+    if source is not None and entry.get("source") != source:
+        return (f"is the {kind} of another input "
+                f"({entry.get('source_label') or 'unknown'}), not of this one")
+    return None
+
+
+def _own_sha256(out: Path) -> str | None:
+    """The SHA-256 of ``out`` if it is a file the record lists with that hash, else None."""
+    entry = read_registry(out.parent).get(out.name)
+    if entry is None or not out.is_file():
+        return None
+    digest = file_sha256(out)
+    return digest if digest in (entry["sha256"], entry.get("replacing_sha256")) else None
 
 
 def _few(names: list[str]) -> str:
@@ -109,6 +172,15 @@ def _check_path(out: Path) -> None:
     if len(os.fsencode(out.name)) > NAME_MAX:
         raise OutputPathError(f"output name {out.name[:40]}... is {len(os.fsencode(out.name))}"
                               f" bytes long; file systems allow at most {NAME_MAX}")
+    long = next((p for p in out.parts if len(os.fsencode(p)) > NAME_MAX), None)
+    if long is not None:
+        raise OutputPathError(f"output path {str(out)[:60]}...: the folder name {long[:40]}... "
+                              f"is {len(os.fsencode(long))} bytes long; file systems allow "
+                              f"at most {NAME_MAX}")
+    if len(os.fsencode(str(out.absolute()))) >= PATH_MAX:
+        raise OutputPathError(f"output path {str(out)[:60]}... is "
+                              f"{len(os.fsencode(str(out.absolute())))} bytes long as an "
+                              f"absolute path; the system allows at most {PATH_MAX - 1}")
     if out.is_symlink():
         raise OutputPathError(f"output path {out} is a symbolic link (to {os.readlink(out)}); "
                               "hugsim replaces a result by renaming, which would replace the "
@@ -131,14 +203,37 @@ def _check_directory(out: Path) -> None:
                                   "(choose a new directory, or remove it yourself)")
 
 
-def _check_file(out: Path, recognise: Callable[[Path], bool], what: str) -> None:
+def _check_file(out: Path, kind: str, force: bool, source: str | None) -> None:
     _check_path(out)
     if out.is_dir():
         raise OutputPathError(f"output path {out} is a directory; give a file name")
-    if out.exists() and not recognise(out):
-        raise OutputPathError(f"output file {out} exists and is not a {what} written by "
-                              "hugsim; refusing to replace it (choose a new name, or remove "
-                              "it yourself)")
+    if out.exists() and not out.is_file():
+        raise OutputPathError(f"output path {out} exists and is not a regular file; "
+                              "choose a new name")
+    if out.exists() and not force:
+        reason = _why_not_replaceable_file(out, kind, source)
+        if reason:
+            raise OutputPathError(f"output file {out} {reason}; refusing to replace it "
+                                  f"({FORCE_HINT})")
+
+
+def check_output_file(out: str | Path, *, kind: str, force: bool = False,
+                      source: str | None = None) -> None:
+    """Raise :class:`~hugsim.errors.OutputPathError` now if :func:`result_file` would refuse
+    ``out`` (nothing is created): for a command that opens its file only after a long
+    computation."""
+    out = Path(out)
+    try:
+        _check_file(out, kind, force, source)
+        folder = out.parent
+        while not folder.exists() and not folder.is_symlink():
+            folder = folder.parent
+    except OSError as exc:
+        raise OutputPathError(f"cannot write {out}: {exc.strerror or exc}") from None
+    if not folder.is_dir():
+        raise OutputPathError(f"cannot write {out}: {folder} is not a directory")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputPathError(f"cannot write {out}: its folder {folder} is not writable")
 
 
 def _make_parent(out: Path) -> list[Path]:
@@ -179,11 +274,45 @@ def _remove_empty(folders: list[Path]) -> None:
             pass
 
 
-@contextmanager
-def _locked(out: Path) -> Iterator[None]:
-    """Hold an exclusive lock on ``out`` (a hidden sibling lock file) or refuse at once."""
-    import fcntl  # POSIX; hugsim's supported platforms
+@dataclass
+class _Journal:
+    """The locked lock file of one output, used as its job's journal: one JSON line per
+    staging name (``{"role": "tmp" | "old", "name": ...}``), written before the name is
+    created. ``previous`` is what a killed job left in it."""
 
+    out: Path
+    fd: int
+    previous: list[dict] = field(default_factory=list)
+
+    def new_name(self, role: str, suffix: str = "") -> Path:
+        """A fresh staging name beside the output, recorded (and synced) before use."""
+        path = _sibling(self.out, f"{role}-{secrets.token_hex(6)}{suffix}")
+        os.write(self.fd, (json.dumps({"role": role, "name": path.name}) + "\n").encode())
+        os.fsync(self.fd)
+        return path
+
+
+def _read_journal(fd: int) -> list[dict]:
+    chunks = []
+    while chunk := os.read(fd, 1 << 16):
+        chunks.append(chunk)
+    entries = []
+    for line in b"".join(chunks).decode("utf-8", "replace").splitlines():
+        try:
+            entry = json.loads(line)
+        except ValueError:
+            continue  # a line cut by the kill
+        if isinstance(entry, dict) and isinstance(entry.get("name"), str):
+            entries.append(entry)
+    os.ftruncate(fd, 0)
+    os.lseek(fd, 0, os.SEEK_SET)
+    return entries
+
+
+@contextmanager
+def _locked(out: Path) -> Iterator[_Journal]:
+    """Hold an exclusive lock on ``out`` (a hidden sibling lock file) or refuse at once;
+    yield the lock file as the job's journal."""
     path = _sibling(out, "lock")
     while True:
         try:
@@ -205,7 +334,7 @@ def _locked(out: Path) -> Iterator[None]:
             pass
         os.close(fd)
     try:
-        yield
+        yield _Journal(out, fd, _read_journal(fd))
     finally:
         try:
             os.unlink(path)  # still locked: a waiter that opened it retries on a new file
@@ -213,17 +342,26 @@ def _locked(out: Path) -> Iterator[None]:
             os.close(fd)
 
 
-def _clean_leftovers(out: Path) -> None:
-    """Remove what killed jobs left beside ``out``; restore a result moved aside."""
-    tag = _tag(out)
-    aside = sorted(out.parent.glob(f"{tag}-old-*"), key=lambda p: p.stat().st_mtime)
-    if aside and not out.exists():
-        os.rename(aside.pop(), out)  # killed between the two renames of _place_directory
-    for path in [*out.parent.glob(f"{tag}-tmp-*"), *aside]:
-        if path.is_dir() and not path.is_symlink():
-            shutil.rmtree(path, ignore_errors=True)
-        else:
-            path.unlink(missing_ok=True)
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        path.unlink(missing_ok=True)
+
+
+def _clean_leftovers(journal: _Journal) -> None:
+    """Remove what a killed job's journal lists beside the output (only names of the
+    output's own staging siblings); put back a result it had moved aside."""
+    out = journal.out
+    for entry in journal.previous:
+        name = entry["name"]
+        if "/" in name or not name.startswith(_tag(out) + "-"):
+            continue  # not a staging name of this output: never touch it
+        path = out.parent / name
+        if entry.get("role") == "old" and path.is_dir() and not out.exists():
+            os.rename(path, out)  # killed between the two renames of _place_directory
+        elif path.exists() or path.is_symlink():
+            _remove(path)
 
 
 def _exchange(a: Path, b: Path) -> bool:
@@ -246,7 +384,7 @@ def _umask_mode(mode: int) -> int:
     return mode & ~umask
 
 
-def _park(staged: Path, out: Path, reason: str, suffix: str = "") -> None:
+def _park(staged: Path, out: Path, reason: str, suffix: str = "") -> Path:
     """The destination changed during the job: keep the new result under a visible name."""
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     stem = out.name[:len(out.name) - len(suffix)] if suffix else out.name
@@ -255,7 +393,7 @@ def _park(staged: Path, out: Path, reason: str, suffix: str = "") -> None:
     raise OutputPathError(f"{reason}; the new result was kept as {new}")
 
 
-def _place_directory(staged: Path, out: Path) -> None:
+def _place_directory(staged: Path, out: Path, journal: _Journal) -> None:
     try:
         os.rename(staged, out)  # out is absent or an empty directory
         return
@@ -269,14 +407,14 @@ def _place_directory(staged: Path, out: Path) -> None:
     if _exchange(staged, out):
         shutil.rmtree(staged, ignore_errors=True)  # staged now holds the old result
         return
-    old = Path(tempfile.mkdtemp(prefix=f"{_tag(out)}-old-", dir=out.parent))
+    old = journal.new_name("old")
     os.rename(out, old)
     os.rename(staged, out)
     shutil.rmtree(old, ignore_errors=True)
 
 
 def _write_marker(directory: Path, kind: str) -> None:
-    files = {p.name: _sha256(p) for p in sorted(directory.iterdir()) if p.is_file()}
+    files = {p.name: file_sha256(p) for p in sorted(directory.iterdir()) if p.is_file()}
     marker = {"written_by": "hugsim", "hugsim_version": __version__, "kind": kind,
               "created_utc": datetime.now(UTC).isoformat(timespec="seconds"),
               "files": files}
@@ -284,21 +422,47 @@ def _write_marker(directory: Path, kind: str) -> None:
 
 
 @contextmanager
-def _staged(out: Path, check: Callable[[], None]) -> Iterator[None]:
+def _folder_locked(folder: Path) -> Iterator[None]:
+    """Hold the folder's own ``flock`` (blocking, briefly): one registry update at a time
+    among the jobs writing different files in one folder."""
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)
+
+
+def _register(out: Path, entry: dict, journal: _Journal) -> None:
+    """Record ``entry`` (SHA-256, kind, ...) for ``out`` in its folder's :data:`REGISTRY`
+    (entries of files that are gone are dropped); the record is replaced by a rename,
+    never rewritten in place."""
+    with _folder_locked(out.parent):
+        files = {name: e for name, e in read_registry(out.parent).items()
+                 if (out.parent / name).is_file()}
+        files[out.name] = entry
+        staged = journal.new_name("tmp", ".json")
+        staged.write_text(json.dumps({"written_by": "hugsim", "files": files}, indent=1)
+                          + "\n")
+        os.replace(staged, out.parent / REGISTRY)
+
+
+@contextmanager
+def _staged(out: Path, check) -> Iterator[_Journal]:
     """Check, create the folders, lock, clean, check again (under the lock); undo the
     folders created if the job fails; an OSError about the output location becomes an
     OutputPathError (one about an input, or a UserError, passes as it is)."""
-    check()
     try:
+        check()
         created = _make_parent(out)
     except OSError as exc:
         raise OutputPathError(f"cannot write {out}: {exc.strerror or exc}") from None
     ok = False
     try:
-        with _locked(out):
-            _clean_leftovers(out)
+        with _locked(out) as journal:
+            _clean_leftovers(journal)
             check()
-            yield
+            yield journal
         ok = True
     except OSError as exc:
         name = getattr(exc, "filename", None)
@@ -334,43 +498,53 @@ def result_directory(out: str | Path, *, kind: str) -> Iterator[Path]:
         sibling name when only the destination changed meanwhile).
     """
     out = Path(out)
-    with _staged(out, lambda: _check_directory(out)):
-        staged = Path(tempfile.mkdtemp(prefix=f"{_tag(out)}-tmp-", dir=out.parent))
+    with _staged(out, lambda: _check_directory(out)) as journal:
+        staged = journal.new_name("tmp")
+        staged.mkdir(0o700)
         try:
             yield staged
             _write_marker(staged, kind)
-            staged.chmod(_umask_mode(0o777))  # mkdtemp makes it private; a result is not
-            _place_directory(staged, out)
+            staged.chmod(_umask_mode(0o777))  # private while staged; a result is not
+            _place_directory(staged, out, journal)
         except BaseException:
             shutil.rmtree(staged, ignore_errors=True)
             raise
 
 
 @contextmanager
-def result_file(out: str | Path, *, recognise: Callable[[Path], bool],
-                what: str) -> Iterator[Path]:
+def result_file(out: str | Path, *, kind: str, force: bool = False,
+                source: str | None = None, source_label: str | None = None
+                ) -> Iterator[Path]:
     """Write one result file safely (see the module docstring).
 
     Yields a hidden staging path beside ``out`` with the same suffix; write the file there.
-    When the ``with`` block ends normally it is flushed to disk and renamed to ``out``.
+    When the ``with`` block ends normally it is flushed to disk, renamed to ``out`` and
+    recorded (SHA-256 and ``kind``) in the folder's :data:`REGISTRY`.
 
     Parameters
     ----------
     out
         The file to write.
-    recognise
-        ``recognise(path)`` is True if an existing file at ``out`` was written by hugsim
-        (and so may be replaced).
-    what
-        What the file is, for messages (``"sweep netCDF file"``).
+    kind
+        What the file is (``"trim point (JSON)"``), for messages and the record. An
+        existing file is replaced only if the record lists it as this kind with its
+        present SHA-256: hugsim wrote it, as such a file, and nobody changed it since.
+    force
+        Replace an existing regular file whatever it is (never a directory or a link).
+    source, source_label
+        For a name the output derived from its input (an export's default name): the
+        input's identity (a hash), recorded; an existing file written from another source
+        is refused, so that two inputs with the same derived name do not replace each
+        other. ``source_label`` says which input it was, in the message.
     """
     out = Path(out)
-    check = lambda: _check_file(out, recognise, what)  # noqa: E731
-    with _staged(out, check):
-        fd, name = tempfile.mkstemp(prefix=f"{_tag(out)}-tmp-", suffix=out.suffix,
-                                    dir=out.parent)
-        os.close(fd)
-        staged = Path(name)
+
+    def check():
+        _check_file(out, kind, force, source)
+
+    with _staged(out, check) as journal:
+        staged = journal.new_name("tmp", out.suffix)
+        os.close(os.open(staged, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600))
         try:
             yield staged
             with open(staged, "rb+") as f:
@@ -380,10 +554,29 @@ def result_file(out: str | Path, *, recognise: Callable[[Path], bool],
                 check()
             except OutputPathError as exc:
                 _park(staged, out, str(exc), out.suffix)
+            entry = {"sha256": file_sha256(staged), "kind": kind,
+                     "hugsim_version": __version__,
+                     "written_utc": datetime.now(UTC).isoformat(timespec="seconds")}
+            if source is not None:
+                entry.update(source=source, source_label=source_label)
+            # recorded before the rename (with the old file's hash beside the new one if
+            # the old one is hugsim's own) and after it alone: a kill between the two
+            # leaves a record that accepts whichever of hugsim's files is in place
+            old = _own_sha256(out)
+            _register(out, entry if old is None else {**entry, "replacing_sha256": old},
+                      journal)
             os.replace(staged, out)
+            _register(out, entry, journal)
         except BaseException:
             staged.unlink(missing_ok=True)
             raise
+
+
+def write_file(out: str | Path, data: str | bytes, *, kind: str, force: bool = False) -> Path:
+    """Write ``data`` (text as UTF-8) to ``out`` through :func:`result_file`."""
+    with result_file(out, kind=kind, force=force) as staged:
+        staged.write_bytes(data.encode() if isinstance(data, str) else data)
+    return Path(out)
 
 
 #: The file formats :func:`hugsim.plotting.save_figures` writes.
@@ -391,5 +584,6 @@ FIGURE_FORMATS = ("png", "pdf", "svg")
 #: Resolution of PNG figures (and of anything rasterized in a PDF or SVG) [dots/in].
 FIGURE_DPI = 200
 
-__all__ = ["FIGURE_DPI", "FIGURE_FORMATS", "MARKER", "read_marker", "result_directory",
-           "result_file"]
+__all__ = ["FIGURE_DPI", "FIGURE_FORMATS", "FORCE_HINT", "MARKER", "REGISTRY",
+           "check_output_file", "file_name_part", "file_sha256", "read_marker", "read_registry",
+           "result_directory", "result_file", "write_file"]

@@ -440,14 +440,13 @@ SWEEP = ('[sweep]\nvehicle = "hug-consistent"\nduration_s = 20.0\nruns = 3\nseed
 
 
 def test_sweep_writes_its_figure_beside_the_netcdf(cli, workdir):
-    """`hugsim sweep` wrote no figure; it writes OUT.png (a figure hugsim recognises as
-    its own), or OUT.svg, and none with --no-figure."""
-    from hugsim.plotting import is_hugsim_figure
+    """`hugsim sweep` wrote no figure; it writes OUT.png (with hugsim's name in its
+    metadata), or OUT.svg, and none with --no-figure."""
     (workdir / "s.toml").write_text(SWEEP)
     code, out, _ = cli("sweep", "s.toml", "-o", "s.nc")
     assert code == 0 and "wrote s.png" in out
     assert (workdir / "s.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert is_hugsim_figure(workdir / "s.png")
+    assert b"hugsim figure" in (workdir / "s.png").read_bytes()
     code, out, _ = cli("sweep", "s.toml", "-o", "s.nc", "--figure-format", "svg")
     assert code == 0 and (workdir / "s.svg").read_text().lstrip().startswith("<?xml")
     code, out, _ = cli("sweep", "s.toml", "-o", "t.nc", "--no-figure")

@@ -55,13 +55,18 @@ def test_the_preset_loads_and_says_where_it_came_from(cli, quick_config):
     assert re.search(r"^K_D0 = [\d.]+ +# IDENTIFIED", text, re.M)
 
 
-def test_running_again_replaces_its_own_file(cli, quick_config):
+def test_running_again_replaces_its_own_file_but_not_once_edited(cli, quick_config):
     out = quick_config.parent / "fitted.toml"
     assert cli("identify", quick_config, "-o", out)[0] == 0
-    out.write_text(out.read_text() + "\n# a line the next run must not keep\n")
+    assert cli("identify", quick_config, "-o", out)[0] == 0  # its own, unchanged
+    out.write_text(out.read_text() + "\n# a line its user added\n")
+    edited = out.read_bytes()
     code, _, err = cli("identify", quick_config, "-o", out)
+    assert code == 2 and "changed since hugsim wrote it" in err and "--force" in err
+    assert out.read_bytes() == edited  # still carries [provenance]: the hash tells
+    code, _, err = cli("identify", quick_config, "-o", out, "--force")
     assert code == 0, err
-    assert "a line the next run must not keep" not in out.read_text()
+    assert "a line its user added" not in out.read_text()
     load_vehicle(out)
 
 

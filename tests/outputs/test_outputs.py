@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from hugsim.errors import OutputPathError
-from hugsim.outputs import MARKER, read_marker, result_directory, result_file
+from hugsim.outputs import MARKER, REGISTRY, read_marker, result_directory, result_file
 
 
 def _write_result(out: Path, files: dict[str, str], kind: str = "run") -> None:
@@ -140,18 +140,46 @@ def test_leftovers_of_a_killed_job_are_removed_by_the_next(tmp_path):
 
 
 def test_a_result_moved_aside_by_a_killed_swap_is_restored(tmp_path):
-    """Where no atomic exchange exists the swap is two renames; a kill between them leaves
-    the old result under a hidden name, which the next job puts back first."""
-    from hugsim.outputs import _sibling
-
+    """Where no atomic exchange exists the swap is two renames; a process killed between
+    them leaves the old result under a hidden name its journal lists, which the next job
+    puts back first."""
     out = tmp_path / "r"
     _write_result(out, {"a.txt": "old"})
-    os.rename(out, _sibling(out, "old-abc"))
+    script = textwrap.dedent(f"""
+        import os
+        import hugsim.outputs as outputs
+        outputs._exchange = lambda a, b: False
+        real = os.rename
+        def rename(a, b):
+            real(a, b)
+            if str(a) == {str(out)!r}:  # the old result is aside, the new not yet in place
+                os.kill(os.getpid(), 9)
+        outputs.os.rename = rename
+        with outputs.result_directory({str(out)!r}, kind="run") as staged:
+            (staged / "a.txt").write_text("new")
+        """)
+    assert subprocess.run([sys.executable, "-c", script]).returncode == -9
+    assert not out.exists()  # killed between the renames
     with pytest.raises(RuntimeError):
         with result_directory(out, kind="run"):
             assert (out / "a.txt").read_text() == "old"  # restored before the job
             raise RuntimeError("stop")
-    assert (out / "a.txt").read_text() == "old" and _siblings(out) == []
+    assert (out / "a.txt").read_text() == "old" and _is_whole(out) and _siblings(out) == []
+
+
+def test_a_user_file_named_like_a_staging_file_is_never_removed(tmp_path):
+    """Leftovers are what a killed job's journal lists, not whatever matches a pattern."""
+    from hugsim.outputs import _sibling
+
+    out = tmp_path / "r"
+    mine = [_sibling(out, "tmp-mine"), _sibling(out, "old-mine"), _sibling(out, "tmp-x.nc")]
+    for path in mine:
+        path.write_text("user data")
+    _write_result(out, {"a.txt": "one"})
+    _write_result(out, {"a.txt": "two"})
+    with result_file(tmp_path / "r.nc", kind="test file") as staged:
+        staged.write_text("x")
+    assert all(path.read_text() == "user data" for path in mine)
 
 
 def test_the_two_rename_swap_also_replaces(tmp_path, monkeypatch):
@@ -220,42 +248,139 @@ def test_an_unwritable_folder_is_refused_before_the_work(tmp_path):
 
 # ----------------------------------------------------------------------------- files
 
-def _ours(path: Path) -> bool:
-    return path.read_text().startswith("OURS")
+def _record(folder: Path) -> dict:
+    return json.loads((folder / REGISTRY).read_text())["files"]
 
 
-def test_a_file_replaces_only_a_recognised_file(tmp_path):
+def test_a_file_is_recorded_by_its_hash(tmp_path):
     out = tmp_path / "out.txt"
-    out.write_text("precious user data")
-    with pytest.raises(OutputPathError, match="not a test file written by hugsim"):
-        with result_file(out, recognise=_ours, what="test file"):
+    with result_file(out, kind="test file") as staged:
+        assert staged.suffix == ".txt" and staged.parent == tmp_path
+        staged.write_text("first")
+    entry = _record(tmp_path)["out.txt"]
+    assert entry["sha256"] == hashlib.sha256(b"first").hexdigest()
+    assert entry["kind"] == "test file"
+    assert _siblings(out) == [REGISTRY]  # no lock, no staging file left
+
+
+def test_a_file_replaces_only_an_unchanged_file_hugsim_wrote_as_that_kind(tmp_path):
+    out = tmp_path / "out.txt"
+    out.write_text("precious user data")  # not hugsim's
+    with pytest.raises(OutputPathError, match="hugsim did not write it.*--force"):
+        with result_file(out, kind="test file"):
             pytest.fail("the job ran")
     assert out.read_text() == "precious user data"
-    out.write_text("OURS old")
-    with result_file(out, recognise=_ours, what="test file") as staged:
-        assert staged.suffix == ".txt" and staged.parent == tmp_path
-        staged.write_text("OURS new")
-    assert out.read_text() == "OURS new" and _siblings(out) == []
+    with result_file(out, kind="test file", force=True) as staged:  # asked for
+        staged.write_text("ours")
+    with result_file(out, kind="test file") as staged:  # ours, unchanged: replaced
+        staged.write_text("ours again")
+    assert out.read_text() == "ours again"
+    with pytest.raises(OutputPathError, match="is a test file that hugsim wrote, not a "
+                                              "other file"):
+        with result_file(out, kind="other file"):
+            pytest.fail("the job ran")
+    out.write_text("ours again, edited")  # a hugsim file the user changed
+    with pytest.raises(OutputPathError, match="has changed since hugsim wrote it"):
+        with result_file(out, kind="test file"):
+            pytest.fail("the job ran")
+    assert out.read_text() == "ours again, edited"
+
+
+def test_a_derived_name_is_replaced_only_from_the_same_source(tmp_path):
+    out = tmp_path / "id.nc"
+    with result_file(out, kind="test file", source="A", source_label="a/run.nc") as staged:
+        staged.write_text("from A")
+    with result_file(out, kind="test file", source="A", source_label="a/run.nc") as staged:
+        staged.write_text("from A again")
+    with pytest.raises(OutputPathError, match=r"another input \(a/run.nc\), not of this"):
+        with result_file(out, kind="test file", source="B"):
+            pytest.fail("the job ran")
+    assert out.read_text() == "from A again"
+
+
+def test_a_file_changed_during_the_job_is_kept_and_so_is_the_new_file(tmp_path):
+    out = tmp_path / "out.txt"
+    with result_file(out, kind="test file") as staged:
+        staged.write_text("ours")
+    with pytest.raises(OutputPathError, match="kept as"):
+        with result_file(out, kind="test file") as staged:
+            staged.write_text("new")
+            out.write_text("edited while the job ran")
+    assert out.read_text() == "edited while the job ran"
+    assert [p.read_text() for p in tmp_path.glob("out.new-*.txt")] == ["new"]
+
+
+def test_leftovers_of_a_killed_file_job_are_removed_by_the_next(tmp_path):
+    out = tmp_path / "out.nc"
+    script = textwrap.dedent(f"""
+        import os
+        from hugsim.outputs import result_file
+        with result_file({str(out)!r}, kind="test file") as staged:
+            staged.write_text("half")
+            os.kill(os.getpid(), 9)
+        """)
+    assert subprocess.run([sys.executable, "-c", script]).returncode == -9
+    assert not out.exists() and len(_siblings(out)) == 2  # the lock (journal), the staged
+    with result_file(out, kind="test file") as staged:
+        staged.write_text("whole")
+    assert out.read_text() == "whole" and _siblings(out) == [REGISTRY]
+
+
+@pytest.mark.parametrize("when", ["before", "after"])
+def test_a_kill_around_the_files_rename_leaves_one_the_next_job_replaces(tmp_path, when):
+    """The record is written before the rename (accepting the old file and the new) and
+    after it: killed on either side, the file in place is whole and still hugsim's."""
+    out = tmp_path / "out.txt"
+    with result_file(out, kind="test file") as staged:
+        staged.write_text("old")
+    script = textwrap.dedent(f"""
+        import os
+        import hugsim.outputs as outputs
+        real = os.replace
+        def replace(a, b):
+            if str(b) != {str(out)!r}:
+                return real(a, b)
+            if {when!r} == "after":
+                real(a, b)
+            os.kill(os.getpid(), 9)
+        outputs.os.replace = replace
+        with outputs.result_file({str(out)!r}, kind="test file") as staged:
+            staged.write_text("new")
+        """)
+    assert subprocess.run([sys.executable, "-c", script]).returncode == -9
+    assert out.read_text() == {"before": "old", "after": "new"}[when]
+    with result_file(out, kind="test file") as staged:  # no --force needed
+        staged.write_text("next")
+    assert out.read_text() == "next" and _siblings(out) == [REGISTRY]
+    assert set(_record(tmp_path)["out.txt"]) >= {"sha256", "kind"}
+    assert "replacing_sha256" not in _record(tmp_path)["out.txt"]
 
 
 def test_a_failing_file_job_leaves_the_old_file(tmp_path):
     out = tmp_path / "out.txt"
-    out.write_text("OURS old")
+    with result_file(out, kind="test file") as staged:
+        staged.write_text("old")
     with pytest.raises(RuntimeError):
-        with result_file(out, recognise=_ours, what="test file") as staged:
-            staged.write_text("OURS ha")
+        with result_file(out, kind="test file") as staged:
+            staged.write_text("ha")
             raise RuntimeError("job failed")
-    assert out.read_text() == "OURS old" and _siblings(out) == []
+    assert out.read_text() == "old" and _siblings(out) == [REGISTRY]
 
 
-@pytest.mark.parametrize("case", ["directory", "symlink"])
+@pytest.mark.parametrize("case", ["directory", "symlink", "long-path", "long-folder"])
 def test_unusable_file_paths_are_refused(tmp_path, case):
     out = tmp_path / "out.nc"
     if case == "directory":
         out.mkdir()
-    else:
-        (tmp_path / "target.nc").write_text("OURS")
+    elif case == "symlink":
+        (tmp_path / "target.nc").write_text("theirs")
         out.symlink_to(tmp_path / "target.nc")
-    with pytest.raises(OutputPathError, match="directory|symbolic link"):
-        with result_file(out, recognise=_ours, what="test file"):
+    elif case == "long-path":  # every name fits, the whole path does not (PATH_MAX)
+        out = tmp_path.joinpath(*["d" * 250] * 17, "out.nc")
+    else:
+        out = tmp_path / ("d" * 300) / "out.nc"
+    with pytest.raises(OutputPathError, match="directory|symbolic link|bytes long"):
+        with result_file(out, kind="test file", force=True):
             pytest.fail("the job ran")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        {"directory": ["out.nc"], "symlink": ["out.nc", "target.nc"]}.get(case, []))

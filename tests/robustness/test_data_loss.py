@@ -163,7 +163,8 @@ def test_a_sweep_replaces_its_own_earlier_file(cli, workdir):
     with xr.open_dataset(workdir / "s.nc", engine="h5netcdf") as ds:
         assert ds.sizes["run"] == 2 and ds.attrs["hugsim_output"] == "ensemble"
     # the sweep and its figure, replaced in place: no leftovers beside them
-    assert sorted(p.name for p in workdir.iterdir()) == ["s.nc", "s.png", "sweep.toml"]
+    assert sorted(p.name for p in workdir.iterdir()) == [".hugsim-files", "s.nc", "s.png",
+                                                         "sweep.toml"]
 
 
 # ----------------------------------------------------------------- calibrate names
@@ -200,7 +201,8 @@ def test_calibrate_refuses_to_replace_a_file_it_did_not_write(cli, workdir, monk
     (workdir / "cal.toml").write_text(CALIBRATION.format(name="c"))
     (workdir / "mine.toml").write_text("[vehicle]\nname = 'mine'\n")
     code, _, err = cli("calibrate", "cal.toml", "-o", "mine.toml")
-    assert code == 2 and "not a calibrated vehicle file written by hugsim" in err
+    assert code == 2 and "mine.toml exists and hugsim did not write it" in err
+    assert "--force" in err
     assert (workdir / "mine.toml").read_text() == "[vehicle]\nname = 'mine'\n"
 
 
@@ -305,7 +307,8 @@ def test_a_kill_during_a_sweep_keeps_the_previous_file(workdir):
         assert sorted(p.name for p in workdir.iterdir() if not p.name.startswith(".")) == [
             "s.nc", "s.png", "small.toml", "sweep.toml"]
     _timed(["sweep", small, "-o", "s.nc"], workdir)
-    assert [p.name for p in workdir.iterdir() if p.name.startswith(".")] == []
+    # nothing hidden is left but the record of the files written (no lock, no staging)
+    assert [p.name for p in workdir.iterdir() if p.name.startswith(".")] == [".hugsim-files"]
 
 
 def test_ctrl_c_is_a_one_line_message_and_exit_130(workdir):

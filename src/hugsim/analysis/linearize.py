@@ -21,8 +21,12 @@ import numpy as np
 
 from ..errors import UserError
 from ..model import GliderModel
+from ..outputs import result_file
 
 _EPS_CBRT = np.finfo(float).eps ** (1 / 3)
+#: The file types :meth:`LinearModel.save` writes, and the kind of file it is.
+MATRIX_SUFFIXES = (".npz", ".json", ".mat")
+LINEAR_MODEL_FILE = "linear model file"
 
 # Outputs beyond the states: name -> (unit, function of (model, x) -> value)
 def _state(model, x, name):
@@ -140,25 +144,31 @@ class LinearModel:
                                 if self.operating_point is not None else None),
         }
 
-    def save(self, path: str | Path) -> Path:
-        """Write the matrices and names as .npz, .json or MATLAB .mat (by the suffix)."""
+    def save(self, path: str | Path, *, force: bool = False) -> Path:
+        """Write the matrices and names as .npz, .json or MATLAB .mat (by the suffix).
+
+        An existing file is replaced only if hugsim wrote it as a linear model and nobody
+        changed it since, or with ``force``; the file appears whole or not at all
+        (:func:`hugsim.outputs.result_file`).
+        """
         path = Path(path)
+        if path.suffix not in MATRIX_SUFFIXES:
+            raise UserError(f"{path}: unknown matrix file type {path.suffix!r} (use "
+                            f"{', '.join(MATRIX_SUFFIXES)})")
         data = self.to_dict()
-        if path.suffix == ".json":
-            path.write_text(json.dumps(data, indent=2) + "\n")
-        elif path.suffix == ".npz":
-            np.savez(path, **{k: np.asarray(v) for k, v in data.items()
-                              if k != "operating_point"},
-                     operating_point=json.dumps(data["operating_point"]))
-        elif path.suffix == ".mat":
-            from scipy.io import savemat
-            mat = {k: (np.asarray(v, dtype=object) if k.endswith(("names", "units")) else v)
-                   for k, v in data.items() if k != "operating_point"}
-            mat["operating_point"] = json.dumps(data["operating_point"])
-            savemat(path, mat)
-        else:
-            raise UserError(f"unknown matrix file type {path.suffix!r}: use .npz, .json or "
-                             ".mat")
+        with result_file(path, kind=LINEAR_MODEL_FILE, force=force) as staged:
+            if path.suffix == ".json":
+                staged.write_text(json.dumps(data, indent=2) + "\n")
+            elif path.suffix == ".npz":
+                np.savez(staged, **{k: np.asarray(v) for k, v in data.items()
+                                    if k != "operating_point"},
+                         operating_point=json.dumps(data["operating_point"]))
+            else:
+                from scipy.io import savemat
+                mat = {k: (np.asarray(v, dtype=object) if k.endswith(("names", "units"))
+                           else v) for k, v in data.items() if k != "operating_point"}
+                mat["operating_point"] = json.dumps(data["operating_point"])
+                savemat(staged, mat)
         return path
 
 

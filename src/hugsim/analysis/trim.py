@@ -11,9 +11,11 @@ whose residual is not zero, or whose inputs leave the vehicle's limits, raises
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from scipy.optimize import least_squares, minimize_scalar
@@ -22,10 +24,13 @@ from ..core.rhs import hydrodynamic_forces
 from ..errors import UserError
 from ..inputs import Inputs
 from ..model import GliderModel
+from ..outputs import write_file
 from ..params.vehicle import INPUT_LIMIT_FIELDS
 
 STEADY_STATES = ("u", "v", "w", "p", "q", "r", "phi", "theta")
 OUTPUT_NAMES = ("speed", "angle_of_attack", "flight_path_angle", "turn_rate")
+#: The kind of file :meth:`OperatingPoint.save` writes (:func:`hugsim.outputs.result_file`).
+TRIM_POINT_FILE = "trim point (JSON)"
 _UNITS = {"speed": "m/s", "angle_of_attack": "rad", "flight_path_angle": "rad",
           "turn_rate": "rad/s"}
 
@@ -117,6 +122,13 @@ class OperatingPoint:
             .gravity_ms2,
             "states": states, "inputs": inputs, "residual_norm": self.residual_norm,
         }
+
+    def save(self, path: str | Path, *, force: bool = False) -> Path:
+        """Write :meth:`summary` as JSON. An existing file is replaced only if hugsim
+        wrote it as a trim point and nobody changed it since, or with ``force``; the file
+        appears whole or not at all (:func:`hugsim.outputs.result_file`)."""
+        return write_file(path, json.dumps(self.summary(), indent=2) + "\n",
+                          kind=TRIM_POINT_FILE, force=force)
 
     def report(self) -> str:
         """The point in a few lines (what ``hugsim trim`` prints); solver zeros

@@ -60,7 +60,7 @@ from .paths import (
 from .runner import simulate_many
 from .runs import parameter_variable, stacked_states, trajectory_nbytes, trajectory_size_message
 from .sampling import grid, sample
-from .sweep import is_ensemble_file, run_sweep_cli, sweep_from_config
+from .sweep import run_sweep_cli, sweep_from_config
 
 __all__ = [
     "DISTRIBUTIONS",
@@ -73,7 +73,6 @@ __all__ = [
     "SweepConfigError",
     "TRAJECTORY_WARN_BYTES",
     "grid",
-    "is_ensemble_file",
     "nominal_value",
     "parameter_paths",
     "parameter_variable",

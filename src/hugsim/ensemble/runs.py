@@ -29,8 +29,8 @@ from ..solvers import RK4, Dopri5, Scipy
 from .common import REASONS, RUN_STATUSES
 from .paths import nominal_value, resolve_path, vary_vehicle
 
-# The global attribute hugsim_output of an ensemble Dataset: it tells a later sweep that
-# the file at its output path is hugsim's to replace (hugsim.ensemble.is_ensemble_file).
+# The global attribute hugsim_output of an ensemble Dataset: what the file is, for its
+# readers (whether a sweep may replace it is decided by hugsim.outputs' record).
 ENSEMBLE_OUTPUT = "ensemble"
 
 # ---------------------------------------------------------------------------------------

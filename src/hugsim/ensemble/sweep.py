@@ -16,7 +16,7 @@ from ..model import MODEL_KINDS
 from ..outputs import result_file
 from .common import EXECUTORS, EnsembleInterrupted, SweepConfigError
 from .runner import simulate_many
-from .runs import ENSEMBLE_OUTPUT, parameter_variable
+from .runs import parameter_variable
 from .sampling import grid, sample
 
 # ---------------------------------------------------------------------------------------
@@ -250,8 +250,14 @@ def _summary_text(ds, output_path) -> str:
     return "\n".join(lines)
 
 
+#: The kinds of file a sweep writes (:func:`hugsim.outputs.result_file`).
+ENSEMBLE_FILE = "ensemble netCDF file"
+SWEEP_FIGURE = "sweep figure"
+
+
 def run_sweep_cli(config_path: str | Path, output_path: str | Path, *,
-                  figure_format: str | None = "png", dpi: float | None = None) -> str:
+                  figure_format: str | None = "png", dpi: float | None = None,
+                  force: bool = False) -> str:
     """Run :func:`sweep_from_config`, write the Dataset to netCDF-4 (h5netcdf) and its
     figure, summarise.
 
@@ -261,13 +267,13 @@ def run_sweep_cli(config_path: str | Path, output_path: str | Path, *,
         The sweep TOML file.
     output_path
         The netCDF file to write (its folder is created). It is checked and locked before
-        the runs start; an existing file is replaced only if it is a hugsim ensemble file
-        (:func:`is_ensemble_file`), and the new file appears whole or not at all
-        (:func:`hugsim.outputs.result_file`).
+        the runs start; an existing file is replaced only if hugsim wrote it as a sweep's
+        file and nobody changed it since (or with ``force``), and the new file appears
+        whole or not at all (:func:`hugsim.outputs.result_file`).
     figure_format, dpi
         The figure (:func:`hugsim.plotting.save_sweep_figure`) is written beside the
         netCDF file as ``NAME.<figure_format>`` (png, pdf or svg; None: no figure), at
-        ``dpi``; an existing file there is replaced only if hugsim wrote it.
+        ``dpi``; an existing file there is replaced on the same terms.
 
     Returns
     -------
@@ -278,9 +284,8 @@ def run_sweep_cli(config_path: str | Path, output_path: str | Path, *,
     output_path = Path(output_path)
     figure = None if figure_format is None else output_path.with_suffix(f".{figure_format}")
     try:  # both files are checked before the runs; each appears whole or not at all
-        with result_file(output_path, recognise=is_ensemble_file,
-                         what="ensemble netCDF file") as staged, \
-                _figure_file(figure) as staged_figure:
+        with result_file(output_path, kind=ENSEMBLE_FILE, force=force) as staged, \
+                _figure_file(figure, force) as staged_figure:
             ds = sweep_from_config(config_path)
             ds.to_netcdf(staged, engine="h5netcdf")
             if figure is not None:
@@ -288,8 +293,7 @@ def run_sweep_cli(config_path: str | Path, output_path: str | Path, *,
                 save_sweep_figure(ds, staged_figure, figure_format, dpi or DEFAULT_DPI)
     except EnsembleInterrupted as exc:  # keep what finished, beside the output
         partial = incomplete_path(output_path)
-        with result_file(partial, recognise=is_ensemble_file,
-                         what="ensemble netCDF file") as staged:
+        with result_file(partial, kind=ENSEMBLE_FILE, force=force) as staged:
             exc.dataset.to_netcdf(staged, engine="h5netcdf")
         exc.written = partial
         raise
@@ -299,12 +303,11 @@ def run_sweep_cli(config_path: str | Path, output_path: str | Path, *,
     return text
 
 
-def _figure_file(figure: Path | None):
+def _figure_file(figure: Path | None, force: bool):
     """The staging context of the sweep's figure (none without a figure)."""
     if figure is None:
         return contextlib.nullcontext()
-    from ..plotting import is_hugsim_figure
-    return result_file(figure, recognise=is_hugsim_figure, what="figure")
+    return result_file(figure, kind=SWEEP_FIGURE, force=force)
 
 
 def incomplete_path(output_path: Path) -> Path:
@@ -313,16 +316,4 @@ def incomplete_path(output_path: Path) -> Path:
     return output_path.with_name(f"{output_path.stem}.incomplete{output_path.suffix}")
 
 
-def is_ensemble_file(path: Path) -> bool:
-    """True if ``path`` is a netCDF file of a hugsim ensemble (its global attribute
-    ``hugsim_output`` says so), which a new sweep may replace."""
-    import h5py
-
-    try:
-        with h5py.File(path, "r") as f:
-            return f.attrs.get("hugsim_output") == ENSEMBLE_OUTPUT
-    except (OSError, ValueError):
-        return False
-
-
-__all__ = ["is_ensemble_file", "run_sweep_cli", "sweep_from_config"]
+__all__ = ["ENSEMBLE_FILE", "SWEEP_FIGURE", "run_sweep_cli", "sweep_from_config"]

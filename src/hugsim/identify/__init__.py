@@ -35,7 +35,6 @@ from .predict import (
 from .run import (
     IdentificationRun,
     identify_to_file,
-    is_identified_preset,
     read_flight,
     run_identification,
 )
@@ -43,6 +42,6 @@ from .run import (
 __all__ = ["NEEDED", "TARGETS", "VARIANTS", "FlightArrays", "IdentificationError",
            "Identification", "IdentificationRun", "IdentifyConfig", "Masks", "Split", "Stage",
            "dynamic_pitch", "free_flight", "identify", "identify_to_file",
-           "is_identified_preset", "linear_pitch_baseline", "load_identify_config",
+           "linear_pitch_baseline", "load_identify_config",
            "read_flight", "run_identification", "slaved_depth_rate", "split",
            "static_pitch", "steady_depth_rate"]

@@ -17,13 +17,13 @@ from ..ensemble import resolve_path
 from ..flightdata import PHASE_MEANINGS, read_og1, read_slocum
 from ..outputs import result_file
 from ..params import Vehicle, load_vehicle
-from ..params.write import vehicle_to_toml, written_by
+from ..params.write import vehicle_to_toml
 from .config import IdentifyConfig, load_identify_config
 from .data import Split, split
 from .fit import Identification, identify, linear_pitch_baseline
 from .predict import FlightArrays, free_flight
 
-__all__ = ["IDENTIFIED_PRESET", "IdentificationRun", "identify_to_file", "is_identified_preset",
+__all__ = ["IDENTIFIED_PRESET", "IdentificationRun", "identify_to_file",
            "read_flight", "run_identification"]
 
 PROVENANCE_WRITER = "hugsim identify"
@@ -107,11 +107,6 @@ class IdentificationRun:
                                provenance=provenance)
 
 
-def is_identified_preset(path: Path) -> bool:
-    """True if ``path`` is a vehicle file that ``hugsim identify`` wrote."""
-    return written_by(path) == PROVENANCE_WRITER
-
-
 def _rms(values: np.ndarray) -> float:
     finite = values[np.isfinite(values)]
     return float(np.sqrt(np.mean(finite**2))) if finite.size else math.nan
@@ -144,13 +139,15 @@ def run_identification(config: IdentifyConfig | str | Path) -> IdentificationRun
     return IdentificationRun(config, flight, stages, tuple(baseline), free_rms, parts)
 
 
-def identify_to_file(config_path: str | Path, output: str | Path | None = None):
+def identify_to_file(config_path: str | Path, output: str | Path | None = None, *,
+                     force: bool = False):
     """``hugsim identify``: run the file, write ``output`` (default ``NAME.toml`` beside
-    the file). Returns the run and the path written."""
+    the file; an existing file is replaced only if ``hugsim identify`` wrote it and nobody
+    changed it since, or with ``force``). Returns the run and the path written."""
     config = load_identify_config(config_path)
     out = Path(output) if output is not None else config.path.parent / f"{config.name}.toml"
     # the output is checked (and locked) before the fit, and written whole or not at all
-    with result_file(out, recognise=is_identified_preset, what=IDENTIFIED_PRESET) as staged:
+    with result_file(out, kind=IDENTIFIED_PRESET, force=force) as staged:
         run = run_identification(config)
         staged.write_text(run.preset_text(out))
     return run, out

@@ -9,9 +9,7 @@ as it was (tests/params/test_write_roundtrip.py).
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping
-from pathlib import Path
 
 import tomlkit
 
@@ -84,14 +82,3 @@ def vehicle_to_toml(vehicle: Vehicle, *, header: str = "",
         raise UserError(f"notes for unknown fields: {', '.join(sorted(notes))}")
     return tomlkit.dumps(doc)
 
-
-def written_by(path: str | Path) -> str | None:
-    """Who wrote a vehicle file: its ``[provenance] written_by`` (``"hugsim calibrate"``,
-    ``"hugsim identify"``), or None for a file without one or not a TOML file. An output
-    replaces a vehicle file only if its own command wrote it."""
-    try:
-        data = tomllib.loads(Path(path).read_text())
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
-        return None
-    provenance = data.get("provenance")
-    return provenance.get("written_by") if isinstance(provenance, dict) else None

@@ -39,7 +39,6 @@ from .style import (
     FORMATS,
     MIN_FONT_PT,
     SINGLE_COLUMN_IN,
-    is_hugsim_figure,
     wrap_degrees,
 )
 from .sweep import save_sweep_figure, sweep_figure
@@ -59,7 +58,6 @@ __all__ = [
     "plot_trajectory_3d",
     "plot_velocities",
     "save_figures",
-    "is_hugsim_figure",
     "save_mission_figure",
     "save_sweep_figure",
     "sweep_figure",

@@ -34,7 +34,6 @@ __all__ = [
     "check_format",
     "current_note",
     "full_turns",
-    "is_hugsim_figure",
     "wrap_degrees",
 ]
 
@@ -107,7 +106,7 @@ def check_dpi(dpi) -> float:
 def write_figure(draw, path: Path, fmt: str, dpi: float) -> Path:
     """Draw a bare figure with ``draw(fig)`` and write it to ``path`` in ``fmt``, both
     under :func:`style` (which also sets the PDF font type), with :data:`CREATOR` in the
-    file's metadata (so that hugsim knows it may replace it). The figure is rendered by
+    file's metadata (who made it, for its readers). The figure is rendered by
     the Agg canvas (no pyplot, no interactive backend) and cleared afterwards."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
@@ -122,16 +121,6 @@ def write_figure(draw, path: Path, fmt: str, dpi: float) -> Path:
     finally:
         fig.clear()
     return path
-
-
-def is_hugsim_figure(path: Path) -> bool:
-    """True if ``path`` is a figure file that hugsim wrote (its metadata names
-    :data:`CREATOR`); an output may replace such a file and no other."""
-    try:
-        with open(path, "rb") as f:
-            return CREATOR.encode() in f.read(4 << 20)
-    except OSError:
-        return False
 
 
 # ----------------------------------------------------------------------------- layout
