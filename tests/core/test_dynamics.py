@@ -12,6 +12,7 @@ from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
 from hugsim.core import layout as L
+from hugsim.core.environment import sea_at
 from hugsim.core.rhs import (
     KIND_6DOF,
     KIND_LONGITUDINAL,
@@ -140,7 +141,8 @@ def test_model_rhs_reports_singular_mass_and_non_finite_rates(hug, kind):
     assert model_rhs(kind, 0.0, x, inputs(thrust=0.5), prm, WATER, work, dx) == STATUS_OK
     expected = np.empty(n)
     kernel = rhs_6dof if kind == KIND_6DOF else rhs_longitudinal
-    kernel(0.0, x, inputs(thrust=0.5), prm, WATER, np.zeros(L.N_WORK), expected)
+    kernel(x, inputs(thrust=0.5), prm, sea_at(0.0, 0.1, WATER, prm), np.zeros(L.N_WORK),
+           expected)
     assert np.array_equal(dx, expected)
     # no mass, no inertia, no added mass: M = 0 cannot be inverted
     empty = prm.copy()
@@ -311,8 +313,9 @@ def test_rhs_longitudinal_is_the_vertical_plane_restriction_of_rhs_6dof(
     x6[LONG] = xl
     ctrl = inputs(buoyancy=db, shift=shift, elevator=elevator, thrust=thrust)
     d6, dl = np.empty(12), np.empty(6)
-    assert rhs_6dof(0.0, x6, ctrl, prm, WATER, np.zeros(L.N_WORK), d6)
-    assert rhs_longitudinal(0.0, xl, ctrl, prm, WATER, np.zeros(L.N_WORK), dl)
+    sea = sea_at(0.0, z, WATER, prm)
+    assert rhs_6dof(x6, ctrl, prm, sea, np.zeros(L.N_WORK), d6)
+    assert rhs_longitudinal(xl, ctrl, prm, sea, np.zeros(L.N_WORK), dl)
     assert np.all(d6[LATERAL] == 0.0)
     assert_allclose(d6[LONG], dl, rtol=1e-13, atol=1e-15)
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from hugsim.core import layout as L
+from hugsim.core.environment import sea_at
 from hugsim.core.rhs import generalized_forces
 from hugsim.model import GliderModel
 
@@ -20,7 +21,8 @@ def forces(vehicle, phi, theta, delta_b):
     x = np.zeros(12)
     x[L.X_Z], x[L.X_PHI], x[L.X_THETA] = 10.0, phi, theta
     x[L.X_U], x[L.X_W], x[L.X_Q] = 0.3, 0.02, 0.01
-    generalized_forces(0.0, x, inputs, model.params, model.water, work)
+    generalized_forces(x, inputs, model.params, sea_at(0.0, x[L.X_Z], model.water,
+                                                       model.params), work)
     return work[L.WORK_TAU:L.WORK_TAU + 6].copy()
 
 

@@ -14,6 +14,7 @@ from scipy.optimize import brentq
 
 from hugsim import GliderModel, Inputs, Schedule, simulate
 from hugsim.core import layout as L
+from hugsim.core.environment import sea_at
 from hugsim.core.rhs import generalized_forces
 from hugsim.environment import Environment, WaterColumn
 from hugsim.params import Damping
@@ -90,8 +91,8 @@ def test_buoyancy_at_depth_uses_the_in_situ_density(hug):
     force = []  # upward: minus tau_Z of the right-hand side (NED, z down)
     for z in (0.0, 50.0):
         work = np.zeros(L.N_WORK)
-        generalized_forces(0.0, np.r_[0.0, 0.0, z, np.zeros(9)], np.zeros(L.N_INPUTS),
-                           model.params, model.water, work)
+        generalized_forces(np.r_[0.0, 0.0, z, np.zeros(9)], np.zeros(L.N_INPUTS),
+                           model.params, sea_at(0.0, z, model.water, model.params), work)
         force.append(-work[L.WORK_TAU + 2])
     rho = []
     for z in (0.0, 50.0):

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from hugsim.core.records import Water
+from hugsim.core.environment import pack_water
 from hugsim.ensemble import vary_vehicle
 from hugsim.environment import Environment, WaterColumn
 from hugsim.flightdata import INFLECTION, label_segments
@@ -33,10 +33,9 @@ TRUTH = {"lift_drag.K_D0": 7.69 * 1.3, "hydrostatics.displaced_volume_m3": 0.050
          "rigid_body.cg_m[0]": 0.001}
 
 
-def one_level_water() -> Water:
-    """A writable Water record with one level (what the kernels refill per sample)."""
-    return Water(np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(0),
-                 np.zeros(0), np.zeros((0, 0, 3)))
+def one_level_water() -> np.ndarray:
+    """A writable packed water with one level (what the kernels refill per sample)."""
+    return pack_water(np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1))
 
 
 def uniform_model(vehicle, kind: str = "longitudinal", rho: float = RHO,

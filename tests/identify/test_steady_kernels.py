@@ -23,7 +23,7 @@ import pytest
 
 from hugsim.analysis import trim_glide
 from hugsim.core import layout as L
-from hugsim.core.environment import water_at
+from hugsim.core.environment import pack_water, water_at
 from hugsim.core.steady import steady_attitude, steady_glide
 from hugsim.ensemble import vary_vehicle
 
@@ -75,9 +75,8 @@ def test_the_one_level_record_is_the_models_water(vehicle):
     uniform column at the sample's depth and around it, and the buoyancy written by hand
     (rho g V0 (1 - eps p + alpha (T - T0)) + Delta_B - m g) is the model's."""
     model = uniform_model(vehicle, "6dof", WATER_RHO, WATER_T)
-    record = one_level_water()
     sample = _sample(model)[0]
-    record.depth[0], record.density[0], record.temperature[0], record.pressure[0] = sample
+    record = pack_water(*([value] for value in sample))  # depth, density, temperature, p
     for z in (DEPTH_M, DEPTH_M - 3.0, DEPTH_M + 7.0):  # the slaved model leaves the sample
         ours = water_at(z, record, model.params)
         theirs = model.environment.water.at(z)  # the column's Python reference

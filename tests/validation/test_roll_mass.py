@@ -15,6 +15,7 @@ from scipy.spatial.transform import Rotation
 from hugsim import GliderModel, Inputs, simulate
 from hugsim.core import layout as L
 from hugsim.core.actuators import moving_mass_cg, moving_mass_inertia
+from hugsim.core.environment import sea_at
 from hugsim.core.rhs import generalized_forces
 from hugsim.params import load_vehicle
 from hugsim.params.vehicle import Damping
@@ -84,7 +85,8 @@ def test_the_kernel_mass_matrix_is_the_vehicles_and_symmetric_positive_definite(
     for gamma in np.radians([-90.0, -30.0, 0.0, 45.0, 90.0]):
         u = np.zeros(L.N_INPUTS)
         u[L.U_MASS_ROLL], u[L.U_MASS_SHIFT] = gamma, 0.02
-        generalized_forces(0.0, np.zeros(12), u, model.params, model.water, work)
+        generalized_forces(np.zeros(12), u, model.params,
+                           sea_at(0.0, 0.0, model.water, model.params), work)
         mass = work[L.WORK_MASS:L.WORK_MASS + 36].reshape(6, 6)
         np.testing.assert_allclose(mass, seawing.mass_matrix(0.02, gamma), rtol=0,
                                    atol=1e-12)

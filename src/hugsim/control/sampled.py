@@ -15,6 +15,7 @@ from collections.abc import Callable, Mapping
 import numpy as np
 
 from ..core import integrate as K
+from ..core.environment import current_times_count
 from ..core.layout import N_INPUTS
 from ..core.records import Forcing, Schedule, Span, Stops
 from ..errors import UserError
@@ -70,7 +71,7 @@ class HoldStepper:
         """(state at t + hold_s, None), or (None, the divergence's outcome, in the run's
         time)."""
         if self.backend == "scipy":
-            if self.model.water.current_times.size > 1:  # its runs start at t = 0
+            if current_times_count(self.model.water) > 1:  # its runs start at t = 0
                 raise UserError("a sampled controller on a scipy solver needs a current "
                                 "that is steady in time; use a compiled solver")
             held = Inputs(dict(zip(self.model.input_names, u, strict=True)))
@@ -81,7 +82,7 @@ class HoldStepper:
             return np.array(res.x_final, dtype=float), None
         # the run's clock matters only to a current that varies in time; otherwise each
         # hold starts at 0, which keeps the step sequence (and the numbers) of steady water
-        start = t if self.model.water.current_times.size > 1 else 0.0
+        start = t if current_times_count(self.model.water) > 1 else 0.0
         span = np.array([start, start + hold_s])
         o = K.integrate_outcome(self.model.kernel_kind, self.model.params,
                                 np.ascontiguousarray(x, dtype=float), Span(span, span),

@@ -63,18 +63,24 @@ def pump_efficiency(sea_pressure, prm):
 
 
 @kernel
-def pump_power_rate_limit(depth, prm, water):
-    """d(Delta_B)/dt [N/s] that the pump's power allows at ``depth`` [m] in ``water``:
-    rho g eta(p_s) P / (p_s + p_atm - p_int) with the in-situ density rho and sea pressure
-    p_s there (``core.environment.water_at``: rho g z in uniform water), as the energy
-    budget has them; inf (no limit) where the pressure difference across the hull is not
-    positive."""
-    rho, _, sea = water_at(max(depth, 0.0), water, prm)
+def pump_power_limit(rho, sea, prm):
+    """d(Delta_B)/dt [N/s] that the pump's power allows in water of in-situ density rho
+    [kg/m^3] at sea pressure ``sea`` [Pa]: rho g eta(p_s) P / (p_s + p_atm - p_int); inf
+    (no limit) where the pressure difference across the hull is not positive."""
     dp = sea + prm[L.P_P_ATM] - prm[L.P_P_INTERNAL]
     if dp <= 0.0:  # the inside pushes the oil out: no work, no power limit
         return math.inf
     # a tiny dp gives a huge (at worst inf) limit, beyond the volume rate: no zero division
     return rho * prm[L.P_G] * pump_efficiency(sea, prm) * prm[L.P_PUMP_POWER] / dp
+
+
+@kernel
+def pump_power_rate_limit(depth, prm, water):
+    """:func:`pump_power_limit` at ``depth`` [m] in ``water``, with the in-situ density
+    and sea pressure at max(depth, 0) (``core.environment.water_at``: rho g z in uniform
+    water), as the energy budget has them."""
+    rho, _, sea = water_at(max(depth, 0.0), water, prm)
+    return pump_power_limit(rho, sea, prm)
 
 
 @kernel
@@ -85,13 +91,14 @@ def pump_power_rate_limits(depths, prm, water, out):
 
 
 @kernel
-def actuator_rates(x, n_body, depth, commands, prm, water, dx):
-    """dx[n_body + k] = the rate of actuator k (see the module docstring)."""
+def actuator_rates(x, n_body, pump_limit, commands, prm, dx):
+    """dx[n_body + k] = the rate of actuator k (see the module docstring), the pump's
+    rate of pumping out at most ``pump_limit`` [N/s] (:func:`pump_power_limit`)."""
     for k in range(L.N_ACTUATORS):
         lo, hi = prm[L.P_ACT_LO + k], prm[L.P_ACT_HI + k]
         target = min(max(commands[L.ACTUATED_INPUTS[k]], lo), hi)
         rate = (target - x[n_body + k]) / prm[L.P_ACT_TAU + k]
         up = prm[L.P_ACT_RATE + k]
         if k == 0:  # the pump: power-limited against the ambient pressure
-            up = min(up, pump_power_rate_limit(depth, prm, water))
+            up = min(up, pump_limit)
         dx[n_body + k] = min(max(rate, -prm[L.P_ACT_RATE + k]), up)

@@ -1,56 +1,102 @@
-"""The sea at the vehicle: the water column and the current, read from the tables of a
-:class:`~hugsim.core.records.Water` record at the vehicle's depth and time.
+"""The sea at the vehicle: the water column and the current, read from the packed water
+(:func:`pack_water`, one float64 array) at the vehicle's depth and time.
 
 Between levels (knots) every quantity is linear in depth (and in time for the current);
 beyond the table's ends density, temperature and current hold their end values and the
 pressure continues hydrostatically, p = p_end + rho_end g (z - z_end), never below zero.
-A record without levels is the vehicle's own uniform water (``layout.P_RHO``), with
-p = rho g z and the hull at its reference temperature; one without current knots leaves
+Water without levels is the vehicle's own uniform water (``layout.P_RHO``), with
+p = rho g z and the hull at its reference temperature; without current knots it leaves
 the model's constant current (``layout.P_CURRENT_*``).
+
+The right-hand side looks the sea up once per evaluation (:func:`sea_at`, inlined where
+the water is) and passes the numbers down.
 """
+
+import numpy as np
 
 from . import layout as L
 from .jit import kernel
+from .records import Sea
 from .schedule import last_knot_at_or_before
+
+# The packed water: one float64 array (passing it costs one reference count; a record of
+# seven arrays cost seven at every use), a header of counts, then the tables:
+#   [n_levels, n_times, n_depths,
+#    depth (n_levels), density, temperature, pressure (n_levels each),
+#    current_times (n_times), current_depths (n_depths),
+#    current (n_times x n_depths x 3, C order: [time, depth, north/east/down])]
+W_LEVELS, W_TIMES, W_DEPTHS = 0, 1, 2
+W_HEADER = 3
+
+
+def pack_water(depth=(), density=(), temperature=(), pressure=(), current_times=(),
+               current_depths=(), current=None) -> np.ndarray:
+    """The packed water of a water column (levels ``depth`` z [m], increasing, with their
+    in-situ density [kg/m^3], temperature [deg C] and sea pressure [Pa]; none: the
+    vehicle's uniform water) and a current table (``current[i, j]`` (north, east, down)
+    [m/s] at ``current_times[i]`` [s] and ``current_depths[j]`` [m]; none: the model's
+    constant current)."""
+    column = [np.asarray(a, dtype=float).ravel() for a in (depth, density, temperature,
+                                                           pressure)]
+    times, depths = (np.asarray(a, dtype=float).ravel() for a in (current_times,
+                                                                  current_depths))
+    table = np.zeros((0, 0, 3)) if current is None else np.asarray(current, dtype=float)
+    if len({a.size for a in column}) != 1 or table.shape != (times.size, depths.size, 3):
+        raise ValueError("pack_water: the column's four tables must have one length and "
+                         "the current table the shape (times, depths, 3)")
+    header = [column[0].size, times.size, depths.size]
+    return np.ascontiguousarray(np.concatenate([np.array(header, dtype=float), *column,
+                                                times, depths, table.ravel()]))
+
+
+def water_levels(water) -> int:
+    """The number of levels of a packed water column (0: the vehicle's uniform water)."""
+    return int(water[W_LEVELS])
+
+
+def current_times_count(water) -> int:
+    """The number of times of a packed current table (0: the model's constant current)."""
+    return int(water[W_TIMES])
 
 
 @kernel(inline="always")
-def _cell(knots, value):
-    """(k, f, inside): ``value`` lies the fraction f of the way from knots[k] to
-    knots[k + 1] (at least two knots); outside the knots f is clamped to 0 or 1 and
-    ``inside`` is False."""
-    n = knots.shape[0]
-    if value <= knots[0]:
-        return 0, 0.0, value == knots[0]
-    if value >= knots[n - 1]:
-        return n - 2, 1.0, value == knots[n - 1]
-    k = last_knot_at_or_before(knots, 0, n, value)
-    return k, (value - knots[k]) / (knots[k + 1] - knots[k]), True
+def _cell(table, lo, n, value):
+    """(k, f, inside): ``value`` lies the fraction f of the way from table[lo + k] to
+    table[lo + k + 1] of the n knots table[lo:lo + n] (n >= 2); outside the knots f is
+    clamped to 0 or 1 and ``inside`` is False."""
+    if value <= table[lo]:
+        return 0, 0.0, value == table[lo]
+    if value >= table[lo + n - 1]:
+        return n - 2, 1.0, value == table[lo + n - 1]
+    k = last_knot_at_or_before(table, lo, lo + n, value) - lo
+    return k, (value - table[lo + k]) / (table[lo + k + 1] - table[lo + k]), True
 
 
-@kernel
+@kernel(inline="always")
 def water_at(z, water, prm):
     """(rho [kg/m^3], T [deg C], p [Pa]): in-situ density, temperature and sea pressure
     at depth z."""
-    depth = water.depth
-    n = depth.shape[0]
+    n = int(water[W_LEVELS])
     g = prm[L.P_G]
     if n == 0:
         rho = prm[L.P_RHO]
         return rho, prm[L.P_HULL_T0], rho * g * max(z, 0.0)
-    if n == 1 or z <= depth[0]:
+    depth = W_HEADER
+    density, temperature, pressure = depth + n, depth + 2 * n, depth + 3 * n
+    if n == 1 or z <= water[depth]:
         end = 0
-    elif z >= depth[n - 1]:
+    elif z >= water[depth + n - 1]:
         end = n - 1
     else:
-        k, f, _ = _cell(depth, z)
-        rho = water.density[k] + f * (water.density[k + 1] - water.density[k])
-        temp = water.temperature[k] + f * (water.temperature[k + 1] - water.temperature[k])
-        p = water.pressure[k] + f * (water.pressure[k + 1] - water.pressure[k])
+        k, f, _ = _cell(water, depth, n, z)
+        rho = water[density + k] + f * (water[density + k + 1] - water[density + k])
+        temp = water[temperature + k] + f * (water[temperature + k + 1]
+                                             - water[temperature + k])
+        p = water[pressure + k] + f * (water[pressure + k + 1] - water[pressure + k])
         return rho, temp, p
-    rho = water.density[end]
-    p = water.pressure[end] + rho * g * (z - depth[end])
-    return rho, water.temperature[end], max(p, 0.0)
+    rho = water[density + end]
+    p = water[pressure + end] + rho * g * (z - water[depth + end])
+    return rho, water[temperature + end], max(p, 0.0)
 
 
 @kernel(inline="always")
@@ -63,32 +109,35 @@ def hull_volume(pressure, temperature, prm):
 
 @kernel(inline="always")
 def has_current_table(water):
-    return water.current_times.shape[0] > 0
+    return water[W_TIMES] > 0.0
 
 
-@kernel
+@kernel(inline="always")
 def current_at(t, z, water):
     """The tabulated current at time t and depth z: (v_c, dv_c/dt, dv_c/dz), each a
     (north, east, down) triple [m/s, m/s^2, 1/s], bilinear in (t, z); the derivatives
     are those of the interpolant, zero beyond the table."""
-    times, depths, cur = water.current_times, water.current_depths, water.current
+    nt, nd = int(water[W_TIMES]), int(water[W_DEPTHS])
+    times = W_HEADER + 4 * int(water[W_LEVELS])
+    depths = times + nt
+    cur = depths + nd
     i = i1 = j = j1 = 0
     ft = fz = 0.0
     dt = dz = 0.0  # 1 / knot spacing inside the table, 0 outside (no slope)
-    if times.shape[0] > 1:
-        i, ft, inside = _cell(times, t)
+    if nt > 1:
+        i, ft, inside = _cell(water, times, nt, t)
         i1 = i + 1
         if inside:
-            dt = 1.0 / (times[i1] - times[i])
-    if depths.shape[0] > 1:
-        j, fz, inside = _cell(depths, z)
+            dt = 1.0 / (water[times + i1] - water[times + i])
+    if nd > 1:
+        j, fz, inside = _cell(water, depths, nd, z)
         j1 = j + 1
         if inside:
-            dz = 1.0 / (depths[j1] - depths[j])
+            dz = 1.0 / (water[depths + j1] - water[depths + j])
     v0 = v1 = v2 = a0 = a1 = a2 = s0 = s1 = s2 = 0.0
     for c in range(3):
-        c00, c01 = cur[i, j, c], cur[i, j1, c]
-        c10, c11 = cur[i1, j, c], cur[i1, j1, c]
+        c00, c01 = water[cur + (i * nd + j) * 3 + c], water[cur + (i * nd + j1) * 3 + c]
+        c10, c11 = water[cur + (i1 * nd + j) * 3 + c], water[cur + (i1 * nd + j1) * 3 + c]
         early = c00 + fz * (c01 - c00)  # at times[i]
         late = c10 + fz * (c11 - c10)  # at times[i1]
         value = early + ft * (late - early)
@@ -101,3 +150,17 @@ def current_at(t, z, water):
         else:
             v2, a2, s2 = value, rate, shear
     return (v0, v1, v2), (a0, a1, a2), (s0, s1, s2)
+
+@kernel(inline="always")
+def sea_at(t, z, water, prm):
+    """The :class:`~hugsim.core.records.Sea` at time t and depth z: :func:`water_at`, and
+    :func:`current_at` where ``water`` has a current table, else the model's constant
+    current (``layout.P_CURRENT_*``) with no rates."""
+    rho, temperature, pressure = water_at(z, water, prm)
+    if has_current_table(water):
+        vc, rate, shear = current_at(t, z, water)
+        return Sea(rho, temperature, pressure, vc, rate, shear, True)
+    still = (0.0, 0.0, 0.0)
+    return Sea(rho, temperature, pressure,
+               (prm[L.P_CURRENT_N], prm[L.P_CURRENT_E], prm[L.P_CURRENT_D]), still, still,
+               False)

@@ -34,30 +34,29 @@ class Schedule(NamedTuple):
     modes: np.ndarray  # int64, n_channels
 
 
-class Water(NamedTuple):
-    """The sea around the vehicle, packed for :mod:`hugsim.core.environment`.
+class Sea(NamedTuple):
+    """The sea at the vehicle at one time and depth (:func:`hugsim.core.environment.sea_at`),
+    looked up once per evaluation of the right-hand side and shared by every term that
+    needs it: in-situ ``density`` [kg/m^3], ``temperature`` [deg C] and sea ``pressure``
+    [Pa]; the ``current`` v_c (north, east, down) [m/s], its time rate dv_c/dt [m/s^2] and
+    its vertical ``shear`` dv_c/dz [1/s]; ``tabulated``: False for the model's constant
+    current (no rates). Plain numbers: passing it costs no reference counting."""
 
-    The water column at levels ``depth`` z [m] (increasing): in-situ ``density``
-    [kg/m^3], in-situ ``temperature`` [deg C] and sea ``pressure`` [Pa]; with no levels,
-    the vehicle's own uniform water. The current ``current[i, j]`` (north, east, down)
-    [m/s] at time ``current_times[i]`` [s] and depth ``current_depths[j]`` [m]; with no
-    knots, the model's constant current.
-    """
-
-    depth: np.ndarray
-    density: np.ndarray
-    temperature: np.ndarray
-    pressure: np.ndarray
-    current_times: np.ndarray
-    current_depths: np.ndarray
-    current: np.ndarray  # (n_times, n_depths, 3)
+    density: float
+    temperature: float
+    pressure: float
+    current: tuple[float, float, float]
+    rate: tuple[float, float, float]
+    shear: tuple[float, float, float]
+    tabulated: bool
 
 
 class Forcing(NamedTuple):
-    """What acts on the vehicle from outside its state: the input schedules and the sea."""
+    """What acts on the vehicle from outside its state: the input schedules and the sea
+    (the packed water of :func:`hugsim.core.environment.pack_water`)."""
 
     schedule: Schedule
-    water: Water
+    water: np.ndarray
 
 
 class Span(NamedTuple):

@@ -34,10 +34,10 @@ That restriction is exact when the vertical plane is invariant (y_G = y_B = 0, I
 from math import isfinite
 
 from . import layout as L
-from .actuator_dynamics import actuator_positions, actuator_rates
+from .actuator_dynamics import actuator_positions, actuator_rates, pump_power_limit
 from .actuators import control_forces, moving_mass_cg, moving_mass_inertia
 from .damping import damping_forces
-from .environment import current_at, has_current_table, hull_volume, water_at
+from .environment import hull_volume, sea_at, water_at
 from .hydrostatics import engine_moment, restoring_vector
 from .jit import kernel
 from .kinematics import attitude_rates, body_components, position_rates
@@ -90,17 +90,15 @@ def hydrodynamic_forces(u, v, w, p, q, r, prm):
 
 
 @kernel(inline="always")
-def current_acceleration_forces(t, x, water, buoyancy, g, xg, yg, zg, prm, work):
+def current_acceleration_forces(x, sea, buoyancy, g, xg, yg, zg, prm, work):
     """The current at the vehicle into work[WORK_CURRENT:], and the forces of its change
     along the path (the module docstring): -[(m - B/g) a_c; (m r_g - (B/g) r_b) x a_c]
     with a_c = R^T (dv_c/dt + dv_c/dz z_dot), zero for a constant current."""
     cur = L.WORK_CURRENT
-    if not has_current_table(water):
-        work[cur], work[cur + 1], work[cur + 2] = (
-            prm[L.P_CURRENT_N], prm[L.P_CURRENT_E], prm[L.P_CURRENT_D])
-        return Wrench(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    vc, rate, shear = current_at(t, x[L.X_Z], water)
+    vc, rate, shear = sea.current, sea.rate, sea.shear
     work[cur], work[cur + 1], work[cur + 2] = vc
+    if not sea.tabulated:
+        return Wrench(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     phi, theta, psi = x[L.X_PHI], x[L.X_THETA], x[L.X_PSI]
     _, _, zd = position_rates(phi, theta, psi, x[L.X_U], x[L.X_V], x[L.X_W])
     zd += vc[2]  # the vehicle's vertical speed over ground
@@ -114,10 +112,11 @@ def current_acceleration_forces(t, x, water, buoyancy, g, xg, yg, zg, prm, work)
                   -(my * az - mz * ay), -(mz * ax - mx * az), -(mx * ay - my * ax))
 
 
-@kernel
-def generalized_forces(t, x, inputs, prm, water, work):
+@kernel(inline="always")  # into rhs_in_sea: one call per evaluation
+def generalized_forces(x, inputs, prm, sea, work):
     """Assemble M (work[WORK_MASS:]) and the total force tau (work[WORK_TAU:]) at state x
-    and time t, and the current at the vehicle (work[WORK_CURRENT:])."""
+    in the ``sea`` at the vehicle (:func:`hugsim.core.environment.sea_at` at its depth),
+    and the current there (work[WORK_CURRENT:])."""
     u, v, w = x[L.X_U], x[L.X_V], x[L.X_W]
     p, q, r = x[L.X_P], x[L.X_Q], x[L.X_R]
     phi, theta = x[L.X_PHI], x[L.X_THETA]
@@ -137,16 +136,16 @@ def generalized_forces(t, x, inputs, prm, water, work):
     d0, d1, d2, d3, d4, d5 = hydrodynamic_forces(u, v, w, p, q, r, prm)
     g = prm[L.P_G]
     weight = m * g
-    rho, temperature, pressure = water_at(x[L.X_Z], water, prm)
-    buoyancy = (rho * g * hull_volume(pressure, temperature, prm) + inputs[L.U_BUOYANCY]) \
+    buoyancy = (sea.density * g * hull_volume(sea.pressure, sea.temperature, prm)
+                + inputs[L.U_BUOYANCY]) \
         * submerged_fraction(x[L.X_Z], prm)
     g0, g1, g2, g3, g4, g5 = restoring_vector(phi, theta, weight, buoyancy, xg, yg, zg,
                                               prm[L.P_XB], prm[L.P_YB], prm[L.P_ZB])
     e4, e5 = engine_moment(phi, theta, inputs[L.U_BUOYANCY] * submerged_fraction(
         x[L.X_Z], prm), prm[L.P_ENGINE_ARM])
     t0, t1, t2, t3, t4, t5 = control_forces(u, v, w, inputs, prm)
-    a0, a1, a2, a3, a4, a5 = current_acceleration_forces(t, x, water, buoyancy, g, xg, yg,
-                                                         zg, prm, work)
+    a0, a1, a2, a3, a4, a5 = current_acceleration_forces(x, sea, buoyancy, g, xg, yg, zg,
+                                                         prm, work)
     sc, sg = prm[L.P_CORIOLIS_SIGN], prm[L.P_RESTORING_SIGN]
     tau = L.WORK_TAU
     work[tau + 0] = -sc * c0 + d0 - sg * g0 + t0 + a0
@@ -157,10 +156,11 @@ def generalized_forces(t, x, inputs, prm, water, work):
     work[tau + 5] = -sc * c5 + d5 - sg * g5 + t5 + a5 + sg * e5
 
 
-@kernel
-def rhs_6dof(t, x, inputs, prm, water, work, dx):
-    """dx = f(t, x, inputs) for the 12-state 6-DOF model. Returns False if M is singular."""
-    generalized_forces(t, x, inputs, prm, water, work)
+@kernel(inline="always")  # into rhs_in_sea: one call per evaluation
+def rhs_6dof(x, inputs, prm, sea, work, dx):
+    """dx = f(x, inputs) for the 12-state 6-DOF model in the ``sea`` at its depth (time
+    enters through the sea and the inputs). Returns False if M is singular."""
+    generalized_forces(x, inputs, prm, sea, work)
     if not _cached(work, L.WORK_OK_INV, L.WORK_KEY_INV, inputs):
         if not invert_into(work, L.WORK_MASS, 6, work, L.WORK_INV, work, L.WORK_SCRATCH):
             return False
@@ -181,9 +181,10 @@ def rhs_6dof(t, x, inputs, prm, water, work, dx):
     return True
 
 
-@kernel
-def rhs_longitudinal(t, x, inputs, prm, water, work, dx):
-    """dx = f(t, x, inputs) for the longitudinal state (x, z, theta, u, w, q).
+@kernel(inline="always")  # into rhs_in_sea: one call per evaluation
+def rhs_longitudinal(x, inputs, prm, sea, work, dx):
+    """dx = f(x, inputs) for the longitudinal state (x, z, theta, u, w, q) in the ``sea``
+    at its depth.
 
     The 6-DOF right-hand side restricted to the vertical plane (eqs. 13a, 13c, 13e).
     """
@@ -192,7 +193,7 @@ def rhs_longitudinal(t, x, inputs, prm, water, work, dx):
         full[k] = 0.0
     for k in range(6):
         full[L.LONG_TO_6DOF[k]] = x[k]
-    generalized_forces(t, full, inputs, prm, water, work)
+    generalized_forces(full, inputs, prm, sea, work)
     if not _cached(work, L.WORK_OK_SUB_INV, L.WORK_KEY_SUB_INV, inputs):
         for i in range(3):
             di = L.LONG_DOFS[i]
@@ -222,34 +223,50 @@ STATUS_NONFINITE = 2
 
 
 @kernel(inline="always")
-def _body_rhs(kind, t, x, inputs, prm, water, work, dx):
+def _body_rhs(kind, x, inputs, prm, sea, work, dx):
     # the body kernels read and write only the first 12 (6) slots of x and dx
     if kind == KIND_6DOF:
-        return rhs_6dof(t, x, inputs, prm, water, work, dx)
-    return rhs_longitudinal(t, x, inputs, prm, water, work, dx)
+        return rhs_6dof(x, inputs, prm, sea, work, dx)
+    return rhs_longitudinal(x, inputs, prm, sea, work, dx)
 
 
 @kernel
-def model_rhs(kind, t, x, inputs, prm, water, work, dx):
-    """The model's right-hand side with a status: STATUS_OK, _SINGULAR or _NONFINITE.
-
-    With actuator dynamics, ``inputs`` are the commands and x ends with the actuators.
-    """
+def rhs_in_sea(kind, x, inputs, prm, sea, pump_limit, work, dx):
+    """:func:`model_rhs` once the sea at the vehicle is known: ``sea`` at its depth, and
+    the pump's power limit ``pump_limit`` [N/s] (used with actuator dynamics)."""
+    felt = inputs
     if prm[L.P_ACTUATORS] != 0.0:
         n_body = L.N_STATES_6DOF if kind == KIND_6DOF else L.N_STATES_LONG
         felt = work[L.WORK_ACT_INPUTS:L.WORK_ACT_INPUTS + L.N_INPUTS]
         actuator_positions(x, n_body, inputs, prm, felt)
-        depth = x[L.X_Z] if kind == KIND_6DOF else x[L.XL_Z]
-        actuator_rates(x, n_body, depth, inputs, prm, water, dx)
-        ok = _body_rhs(kind, t, x, felt, prm, water, work, dx)
-    else:
-        ok = _body_rhs(kind, t, x, inputs, prm, water, work, dx)
-    if not ok:
+        actuator_rates(x, n_body, pump_limit, inputs, prm, dx)
+    if not _body_rhs(kind, x, felt, prm, sea, work, dx):  # one copy of each body kernel
         return STATUS_SINGULAR
     for k in range(dx.shape[0]):
         if not isfinite(dx[k]):
             return STATUS_NONFINITE
     return STATUS_OK
+
+
+@kernel(inline="always")  # where the water record is: one lookup, no reference counts
+def model_rhs(kind, t, x, inputs, prm, water, work, dx):
+    """The model's right-hand side at time t with a status: STATUS_OK, _SINGULAR or
+    _NONFINITE. The sea at the vehicle's depth is looked up once (``sea_at``) and shared
+    by the forces and, with actuator dynamics, the pump's power limit (taken at
+    max(depth, 0), as the energy budget takes it).
+
+    With actuator dynamics, ``inputs`` are the commands and x ends with the actuators.
+    """
+    depth = x[L.X_Z] if kind == KIND_6DOF else x[L.XL_Z]
+    sea = sea_at(t, depth, water, prm)
+    pump_limit = 0.0
+    if prm[L.P_ACTUATORS] != 0.0:
+        if depth >= 0.0:
+            pump_limit = pump_power_limit(sea.density, sea.pressure, prm)
+        else:  # above the surface: the water at the surface
+            rho, _, p = water_at(0.0, water, prm)
+            pump_limit = pump_power_limit(rho, p, prm)
+    return rhs_in_sea(kind, x, inputs, prm, sea, pump_limit, work, dx)
 
 
 @kernel(inline="always")  # no call boundary: the schedule record costs nothing

@@ -18,6 +18,7 @@ forcing (theta, q, q_dot, the inputs and the sample's water) linear in time betw
 import numpy as np
 
 from . import layout as L
+from .environment import sea_at
 from .jit import kernel
 from .rhs import generalized_forces
 from .steady import set_water_level
@@ -38,7 +39,7 @@ def _rates(z, u, w, theta, q, qdot, inputs, prm, water, work, x):
     for k in range(12):
         x[k] = 0.0
     x[L.X_Z], x[L.X_THETA], x[L.X_U], x[L.X_W], x[L.X_Q] = z, theta, u, w, q
-    generalized_forces(0.0, x, inputs, prm, water, work)
+    generalized_forces(x, inputs, prm, sea_at(0.0, x[L.X_Z], water, prm), work)
     m = L.WORK_MASS
     a, b = work[m + 6 * _U + _U], work[m + 6 * _U + _W]
     c, d = work[m + 6 * _W + _U], work[m + 6 * _W + _W]

@@ -15,7 +15,7 @@ sample of a flight:
 
 Each sample is flown in its own water: ``samples[i]`` = (depth z [m], in-situ density
 [kg/m^3], temperature [deg C], sea pressure [Pa]) is written into the one level of the
-``water`` record (a :class:`~hugsim.core.records.Water` with one level), so the buoyancy is
+packed ``water`` (:func:`hugsim.core.environment.pack_water` with one level), so the buoyancy is
 the measured density's and the hull volume the measured pressure's and temperature's.
 Each sample starts from the solution of the one before (a flight changes slowly) or from
 the guess given; a sample that does not converge gets NaN.
@@ -24,6 +24,7 @@ the guess given; a sample that does not converge gets NaN.
 import numpy as np
 
 from . import layout as L
+from .environment import W_HEADER, sea_at
 from .jit import kernel
 from .rhs import generalized_forces
 
@@ -41,16 +42,17 @@ _AXES = (0, 2, 4)
 def _residual(z, theta, u, w, inputs, prm, water, work, x, out):
     """tau_X, tau_Z, tau_M into out[0:3] for the vertical-plane state (z, theta, u, w)."""
     x[L.X_Z], x[L.X_THETA], x[L.X_U], x[L.X_W] = z, theta, u, w
-    generalized_forces(0.0, x, inputs, prm, water, work)
+    generalized_forces(x, inputs, prm, sea_at(0.0, x[L.X_Z], water, prm), work)
     for k in range(3):
         out[k] = work[L.WORK_TAU + _AXES[k]]
 
 
 @kernel
 def set_water_level(sample, water):
-    """The one level of ``water`` at the sample's (z, density, temperature, pressure)."""
-    water.depth[0], water.density[0] = sample[0], sample[1]
-    water.temperature[0], water.pressure[0] = sample[2], sample[3]
+    """The one level of the packed ``water`` (one level, no current table) at the
+    sample's (z, density, temperature, pressure)."""
+    for k in range(4):  # depth, density, temperature, pressure: one slot each
+        water[W_HEADER + k] = sample[k]
 
 
 @kernel

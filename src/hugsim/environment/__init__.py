@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..checks import shown
-from ..core.records import Water
+from ..core.environment import pack_water
 from ..files import builtin_names, read_toml, resolve_builtin
 from .column import WaterColumn
 from .current import MAX_CURRENT_MS, CurrentTable
@@ -41,15 +41,13 @@ class Environment:
     name: str = ""
     description: str = ""
 
-    def pack(self) -> Water:
-        """The kernels' :class:`~hugsim.core.records.Water` record (contiguous float64)."""
-        empty = np.empty(0)
+    def pack(self) -> np.ndarray:
+        """The kernels' packed water (:func:`hugsim.core.environment.pack_water`)."""
         w, c = self.water, self.current
         column = (w.depth_m, w.density_kgm3, w.temperature_C, w.pressure_Pa) if w else \
-            (empty,) * 4
-        table = (c.times_s, c.depth_m, c.velocity_ms) if c else \
-            (empty, empty, np.empty((0, 0, 3)))
-        return Water(*(np.ascontiguousarray(a, dtype=float) for a in column + table))
+            ((),) * 4
+        table = (c.times_s, c.depth_m, c.velocity_ms) if c else ((), (), None)
+        return pack_water(*column, *table)
 
     def summary(self) -> str:
         """One line for result files: the environment's name, or what it holds."""

@@ -25,8 +25,7 @@ import numpy as np
 import xarray as xr
 
 from ..core import layout as L
-from ..core.environment import hull_volume
-from ..core.records import Water
+from ..core.environment import hull_volume, pack_water
 from ..core.slaved import slaved_glide
 from ..core.steady import steady_attitude, steady_glide
 from ..environment import Environment, WaterColumn
@@ -134,10 +133,9 @@ class FlightArrays:
         return u
 
 
-def _one_level_water() -> Water:
-    """A writable one-level water record, refilled by the kernels for each sample."""
-    one = [np.zeros(1) for _ in range(4)]
-    return Water(*one, np.zeros(0), np.zeros(0), np.zeros((0, 0, 3)))
+def _one_level_water() -> np.ndarray:
+    """A writable one-level packed water, refilled by the kernels for each sample."""
+    return pack_water(*(np.zeros(1) for _ in range(4)))
 
 
 def _model(vehicle) -> GliderModel:
