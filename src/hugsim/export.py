@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .checks import shown
 from .environment import Place
 from .errors import UserError
 from .flightdata.og1_writer import Og1Platform, og1_dataset, og1_to_netcdf
@@ -42,6 +43,7 @@ from .flightdata.variables import (
     flight_dataset,
     pressure_from_depth,
 )
+from .limits import check_declared_input
 from .outputs import file_name_part, file_sha256, result_file
 
 __all__ = ["MISSION_PHASES_OG1", "OG1_FILE", "export_og1", "og1_of_run", "run_track"]
@@ -123,9 +125,9 @@ def run_track(ds: xr.Dataset, *, start_time=None, latitude_deg=None,
     depth = ds["depth"].values.astype(float)
     pressure = _column(ds, "pressure")
     density = _column(ds, "sea_water_density")
-    vehicle = json.loads(ds.attrs["vehicle_parameters_json"])
-    rho = density if density is not None else vehicle["environment"]["water_density_kgm3"]
-    g = float(ds.attrs.get("gravity_ms2", vehicle["environment"]["gravity_ms2"]))
+    water_density, gravity = _run_environment(ds)
+    rho = density if density is not None else water_density
+    g = float(ds.attrs.get("gravity_ms2", gravity))
     zeros = np.zeros_like(t)
     columns = {
         "depth": depth,
@@ -156,6 +158,23 @@ def run_track(ds: xr.Dataset, *, start_time=None, latitude_deg=None,
                "positions at the end of each surfacing.")
     return flight_dataset(time_s, columns, gps, {"summary": summary,
                                                "history": ds.attrs.get("history", "")})
+
+
+def _run_environment(ds: xr.Dataset) -> tuple[float, float]:
+    """The run's water density [kg/m^3] and gravity [m/s^2] from its vehicle's parameters
+    (the attribute ``vehicle_parameters_json``), or a UserError naming the attribute."""
+    text = ds.attrs.get("vehicle_parameters_json")
+    try:
+        env = json.loads(text)["environment"]
+        values = float(env["water_density_kgm3"]), float(env["gravity_ms2"])
+    except (TypeError, ValueError, KeyError) as exc:
+        raise UserError(f"the run file's attribute vehicle_parameters_json = "
+                        f"{shown(text)} is not the JSON of a hugsim vehicle with its "
+                        f"[environment] ({type(exc).__name__}: {exc})") from None
+    if not all(np.isfinite(values)) or min(values) <= 0:
+        raise UserError(f"the run file's vehicle_parameters_json gives water density and "
+                        f"gravity {values}: both must be positive numbers")
+    return values
 
 
 def og1_of_run(ds: xr.Dataset, *, start_time=None, latitude_deg=None,
@@ -205,10 +224,13 @@ def export_og1(source: str | Path, output: str | Path | None = None, *, start_ti
     path = _run_file(Path(source))
     try:
         with xr.open_dataset(path, engine="h5netcdf", decode_times=False) as ds:
+            check_declared_input(ds, path)
             og1 = og1_of_run(ds.load(), start_time=start_time, latitude_deg=latitude_deg,
                              longitude_deg=longitude_deg)
     except (OSError, KeyError) as exc:
         raise UserError(f"{path}: not a hugsim run file ({exc})") from None
+    except UserError as exc:  # what the file holds, or what the command line adds to it
+        raise UserError(f"{path}: {exc}") from None
     if output is not None:
         out, source_id = Path(output), None
     else:  # a name derived from the data: one safe component, kept for this run file

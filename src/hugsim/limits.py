@@ -13,6 +13,8 @@ limit                             default          what it bounds
 ``HUGSIM_MAX_RUNS``               10,000,000       the runs of one ensemble
 ``HUGSIM_MAX_MISSION_SAMPLES``    10,000,000       a mission's control samples
                                                    (max_duration_s / sample_s)
+``HUGSIM_MAX_INPUT_BYTES``        2e9 (2 GB)       what one input netCDF file's variables
+                                                   declare (checked before they are read)
 ================================  ===============  ==========================================
 """
 
@@ -24,7 +26,8 @@ import os
 from .errors import UserError
 
 DEFAULTS = {"HUGSIM_MAX_OUTPUT_BYTES": 2e9, "HUGSIM_MAX_ENSEMBLE_BYTES": 8e9,
-            "HUGSIM_MAX_RUNS": 1e7, "HUGSIM_MAX_MISSION_SAMPLES": 1e7}
+            "HUGSIM_MAX_RUNS": 1e7, "HUGSIM_MAX_MISSION_SAMPLES": 1e7,
+            "HUGSIM_MAX_INPUT_BYTES": 2e9}
 
 
 def limit(name: str) -> float:
@@ -55,10 +58,18 @@ def check(name: str, amount: float, what: str) -> None:
                         f"{name}={max(10 * bound, amount):.0e} if you mean it)")
 
 
+def check_declared_input(dataset, path) -> None:
+    """Refuse a netCDF file whose variables declare more than ``HUGSIM_MAX_INPUT_BYTES``
+    (a small file can declare billions of values), from its lazily opened ``dataset``
+    (xarray, nothing read yet): every variable's size times its item size."""
+    declared = sum(float(v.size) * v.dtype.itemsize for v in dataset.variables.values())
+    check("HUGSIM_MAX_INPUT_BYTES", declared, f"{path}: the bytes its variables declare")
+
+
 def output_samples(duration_s: float, dt_s: float) -> float:
     """The samples of a uniform grid 0, dt, ... <= duration, without making it."""
     return math.floor(duration_s * (1 + 1e-12) / dt_s) + 1.0 if math.isfinite(
         duration_s / dt_s) else math.inf
 
 
-__all__ = ["DEFAULTS", "check", "limit", "output_samples"]
+__all__ = ["DEFAULTS", "check", "check_declared_input", "limit", "output_samples"]

@@ -257,6 +257,11 @@ class GliderModel:
                                 "current table must have no east component")
         if gravity_ms2 is not None and not (finite_float(gravity_ms2) or 0.0) > 0.0:
             raise UserError(f"gravity_ms2 = {shown(gravity_ms2)} must be a number > 0")
+        if vehicle.rigid_body.mass_kg == 0.0:  # what even --allow-unphysical cannot run
+            raise UserError("rigid_body.mass_kg = 0: a vehicle without mass has no "
+                            "equations of motion (the moving mass's share of the CG, eq. 14, "
+                            "divides by it); --allow-unphysical admits inconsistent values, "
+                            "not this one")
         if kind == "longitudinal":
             obstacles = longitudinal_obstacles(vehicle)
             if obstacles:

@@ -75,6 +75,16 @@ def test_a_flight_without_a_needed_variable(settled_flight, preset):
         identify(settled_flight.drop_vars("pumped_volume"), preset, [FreeParameter(K_D0, 1, 40)])
 
 
+def test_a_flight_whose_needed_variable_is_all_nan_names_it(settled_flight, preset):
+    """An OG1 file whose PITCH is all fill values reads as an all-NaN pitch: the error
+    names the variable, not the empty masks it leads to."""
+    flight = settled_flight.copy()
+    flight["pitch"] = flight["pitch"] * float("nan")
+    with pytest.raises(IdentificationError, match=r"pitch, OG1 PITCH has no finite value "
+                                                  r"in its \d+ samples"):
+        identify(flight, preset, [FreeParameter(K_D0, 1, 40)])
+
+
 def _config(tmp_path, old="", new="", name="bad.toml"):
     text = QUICK_CONFIG.format(data="flight.nc")
     assert old in text

@@ -18,7 +18,8 @@ import gsw
 import numpy as np
 
 from ..checks import finite_float, shown
-from ..errors import MissingFileError
+from ..errors import MissingFileError, UserError
+from ..limits import check_declared_input
 from .errors import EnvironmentConfigError
 
 MAX_LEVELS = 100_000
@@ -446,7 +447,10 @@ def _read_netcdf(path: Path, where: str, lat, lon, bin_m: float):
         engine = "scipy" if f.read(3) == b"CDF" else "h5netcdf"
     try:
         with xr.open_dataset(path, engine=engine, decode_times=False) as ds:
+            check_declared_input(ds, path)
             ds = ds.load()
+    except UserError:
+        raise
     except Exception as exc:  # h5py, scipy and xarray raise many kinds for a bad file
         raise EnvironmentConfigError(f"{path}: not a readable netCDF file: {exc}") from None
     found = {key: ds[name] if name in ds.variables else next(

@@ -31,6 +31,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ..errors import UserError
+from ..limits import check_declared_input
 from .checks import check_ranges, increasing
 from .errors import FlightDataError
 from .segments import DEPTH_RATE_WINDOW_S, depth_rate, label_segments
@@ -81,7 +83,10 @@ def read_og1(path: str | Path) -> xr.Dataset:
         raise FlightDataError(f"OG1 file {path} does not exist (or is not a file)")
     try:
         with xr.open_dataset(path, decode_times=False) as raw:
+            check_declared_input(raw, path)
             raw = raw.load()
+    except UserError:
+        raise
     except Exception as exc:  # the netCDF engines raise OSError, ValueError, KeyError ...
         raise FlightDataError(f"{path.name}: not a readable netCDF file "
                               f"({type(exc).__name__}: {exc})") from None

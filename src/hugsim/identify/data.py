@@ -20,7 +20,7 @@ import xarray as xr
 
 from ..checks import shown
 from ..errors import UserError
-from ..flightdata import ASCENT, DESCENT, PHASE_MEANINGS
+from ..flightdata import ASCENT, DESCENT, PHASE_MEANINGS, VARIABLES
 
 __all__ = ["NEEDED", "IdentificationError", "Masks", "Split", "split"]
 
@@ -77,7 +77,15 @@ class Masks:
                                       f"(an identification needs {', '.join(NEEDED)})")
         ok = np.ones(flight.sizes["time"], dtype=bool)
         for name in NEEDED:
-            ok &= np.isfinite(flight[name].values)
+            finite = np.isfinite(flight[name].values)
+            if ok.size and not finite.any():  # say which, not "the masks leave 0 samples"
+                og1 = next((f", OG1 {v.og1_name}" for v in VARIABLES
+                            if v.name == name and v.og1_name), "")
+                raise IdentificationError(
+                    f"the flight data's {name}{og1} has no finite value in its "
+                    f"{ok.size} samples: the file does not log it (or not on this time "
+                    "base); an identification needs it")
+            ok &= finite
         depth = flight["depth"].values
         ok &= (depth >= self.min_depth_m) & (depth <= self.max_depth_m)
         ok &= np.abs(flight["pitch"].values) >= math.radians(self.min_pitch_deg)

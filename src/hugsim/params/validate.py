@@ -230,7 +230,12 @@ def _plausible(v: Vehicle) -> list[Finding]:
             ("environment.water_density_kgm3", v.environment.water_density_kgm3, 990.0,
              1060.0, "water: about 1000 fresh, 1020-1030 in the sea, in kg/m^3"),
             ("environment.gravity_ms2", v.environment.gravity_ms2, 9.7, 9.9,
-             "the Earth's gravity, 9.78-9.83 m/s^2")):
+             "the Earth's gravity, 9.78-9.83 m/s^2"),
+            ("energy.atmospheric_pressure_Pa", v.energy.atmospheric_pressure_Pa, 8.0e4,
+             1.1e5, "the sea-level air pressure, 87-108 kPa, in Pa (not bar or hPa)"),
+            ("energy.internal_pressure_Pa", v.energy.internal_pressure_Pa, 1.0e4, 3.0e5,
+             "the absolute pressure inside a sealed hull, in Pa (1 atm = 101325 Pa; a "
+             "Slocum's partial vacuum about 78 kPa), not bar")):
         if not lo <= value <= hi:
             out.append(Finding(field, value, f"outside [{lo:g}, {hi:g}]: {hint}"))
     if diameter >= length:
@@ -248,6 +253,13 @@ def _plausible(v: Vehicle) -> list[Finding]:
                            f"differs from the displaced mass rho V = {displaced:.4g} kg by "
                            f"{100 * abs(mass - displaced) / mass:.3g} %: a glider is trimmed "
                            "near neutral (a mass in kg, not g?)"))
+    for field, point in (("rigid_body.cg_m", v.rigid_body.cg_m),
+                         ("hydrostatics.cb_m", v.hydrostatics.cb_m)):
+        x, y, z = point  # within the hull's bounding box, about CO
+        if abs(x) > length / 2 or max(abs(y), abs(z)) > diameter / 2:
+            out.append(Finding(field, list(point),
+                               f"outside the hull (|x| <= L/2 = {length / 2:g} m, |y|, |z| "
+                               f"<= D/2 = {diameter / 2:g} m): a position in m (not mm)?"))
     z_g, z_b = v.rigid_body.cg_m[2], v.hydrostatics.cb_m[2]
     if z_g < z_b:
         out.append(Finding("rigid_body.cg_m[2]", z_g,
@@ -300,9 +312,10 @@ def _pump_efficiency_table(v: Vehicle) -> list[Finding]:
 
 # the rules that read more than one field or a table's rows (the single-number ones are
 # declared: CHECKS)
-RULES = {"inertia": _inertia, "mass_matrices": _mass_matrices, "damping": _damping,
-         "buoyancy_model": _buoyancy_model, "moving_mass": _moving_mass, "equations": _equations,
-         "lift_drag": _lift_drag, "plausible": _plausible,
+# (the plausible ranges first: a unit slip is the likely cause of what the others find)
+RULES = {"plausible": _plausible, "inertia": _inertia, "mass_matrices": _mass_matrices,
+         "damping": _damping, "buoyancy_model": _buoyancy_model, "moving_mass": _moving_mass,
+         "equations": _equations, "lift_drag": _lift_drag,
          "pump_efficiency_table": _pump_efficiency_table}
 # the vehicle-file sections each rule reads
 RULE_SECTIONS = {
@@ -314,7 +327,7 @@ RULE_SECTIONS = {
     "equations": {"equations"},
     "lift_drag": {"lift_drag", "hydrodynamics"},
     "plausible": {"vehicle", "environment", "hydrostatics", "rigid_body", "elevator", "rudder",
-                  "moving_mass", "buoyancy_engine"},
+                  "moving_mass", "buoyancy_engine", "energy"},
     "pump_efficiency_table": {"energy"},
 }
 
