@@ -385,3 +385,19 @@ def test_arrays_are_read_only_copies():
     assert col.depth_m[1] == 10.0
     with pytest.raises(AttributeError):
         col.source = "elsewhere"
+
+
+@pytest.mark.parametrize("variable, units", [("DEPTH", "fathom"), ("TEMP", "K"),
+                                             ("PSAL", "g/kg"), ("PRES", "psi")])
+def test_a_cast_in_units_hugsim_does_not_know_is_refused_by_name(tmp_path, variable, units):
+    """The flight reader's one units table (hugsim.units) checks every cast variable: a
+    depth in fathoms was read as metres."""
+    z, t, sp = (np.array(TS[k]) for k in ("depth_m", "temperature_C", "practical_salinity"))
+    depth = "PRES" if variable == "PRES" else "DEPTH"
+    ds = xr.Dataset({"TEMP": ("n", t), "PSAL": ("n", sp), depth: ("n", z),
+                     "LATITUDE": LAT, "LONGITUDE": LON})
+    ds[variable].attrs["units"] = units
+    ds.to_netcdf(tmp_path / "cast.nc", engine="h5netcdf")
+    with pytest.raises(EnvironmentConfigError, match=rf"cast\.nc: {variable} has units "
+                                                     rf"'{units}'; allowed for"):
+        WaterColumn.from_table({"file": "cast.nc"}, base_dir=tmp_path)

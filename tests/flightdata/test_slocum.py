@@ -23,7 +23,7 @@ from hugsim.flightdata import (
     read_slocum,
 )
 from hugsim.flightdata.slocum import decimal_degrees
-from hugsim.flightdata.variables import UNIT_FACTORS
+from hugsim.units import UNIT_FACTORS
 
 from .conftest import SEGMENT
 

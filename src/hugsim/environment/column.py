@@ -20,6 +20,7 @@ import numpy as np
 from ..checks import finite_float, shown
 from ..errors import MissingFileError, UserError
 from ..limits import check_declared_input
+from ..units import DBAR_PA, to_si
 from .errors import EnvironmentConfigError
 
 MAX_LEVELS = 100_000
@@ -432,6 +433,19 @@ def _read_csv(path: Path) -> dict[str, list[float]]:
     return columns
 
 
+# the SI unit of each quantity read from a netCDF cast, and the units assumed where the
+# file gives none
+_SI = {"depth_m": "m", "pressure": "Pa", "temperature_C": "degC", "practical_salinity": "1",
+       "density_kgm3": "kg m-3"}
+_USUAL = {"m": "m", "Pa": "dbar", "degC": "degC", "1": "1", "kg m-3": "kg m-3"}
+
+
+def _in_si(values, var, si_units: str, path: Path, per: float = 1.0) -> np.ndarray:
+    units = str(var.attrs.get("units", _USUAL[si_units])).strip()
+    return to_si(values, units, si_units, f"{path}: {var.name}", EnvironmentConfigError,
+                 per=per)
+
+
 def _read_netcdf(path: Path, where: str, lat, lon, bin_m: float):
     """A netCDF CTD cast or OG1 glider file as columns, the position and a source label.
 
@@ -479,10 +493,12 @@ def _read_netcdf(path: Path, where: str, lat, lon, bin_m: float):
     except (TypeError, ValueError) as exc:
         raise EnvironmentConfigError(f"{path}: {', '.join(str(a.name) for a in arrays)} "
                                      f"must be numbers: {exc}") from None
-    if found["depth_m"] is None:  # PRES: sea pressure in dbar
-        units = str(depth.attrs.get("units", "dbar")).lower()
-        if units not in ("dbar", "decibar", "decibars", "db"):
-            raise EnvironmentConfigError(f"{path}: PRES is in {shown(units)}; dbar is needed")
+    # every variable in its file's units, converted by the one table of hugsim.units (a
+    # missing units attribute: the variable's usual one)
+    from_pressure = found["depth_m"] is None  # PRES: sea pressure, for gsw in dbar
+    z = _in_si(z, depth, "Pa", path, DBAR_PA) if from_pressure else _in_si(z, depth, "m", path)
+    values = [_in_si(v, found[k], _SI[k], path) for v, k in zip(values, keys, strict=True)]
+    if from_pressure:
         if lat is None:
             raise EnvironmentConfigError(f"{path}: depth from PRES needs a latitude "
                                          f"({where}.latitude_deg or LATITUDE in the file)")

@@ -33,6 +33,7 @@ import xarray as xr
 
 from ..errors import UserError
 from ..limits import check_declared_input
+from ..units import to_si
 from .checks import check_ranges, increasing
 from .errors import FlightDataError
 from .segments import DEPTH_RATE_WINDOW_S, depth_rate, label_segments
@@ -47,7 +48,6 @@ from .variables import (
     practical_salinity,
     pressure_from_depth,
     reader_description,
-    to_si,
 )
 
 DIMENSION = "N_MEASUREMENTS"
@@ -175,7 +175,8 @@ def _measured(raw: xr.Dataset, og1: str, si_units: str, name: str) -> np.ndarray
     if "units" not in var.attrs:
         raise FlightDataError(f"{name}: {og1} has no units attribute; hugsim needs one "
                               f"convertible to {si_units}")
-    values = to_si(var.values, str(var.attrs["units"]).strip(), si_units, f"{name}: {og1}")
+    values = to_si(var.values, str(var.attrs["units"]).strip(), si_units, f"{name}: {og1}",
+                   FlightDataError)
     qc = f"{og1}_QC"
     if qc in raw.variables:
         flags = np.asarray(_variable(raw, qc, name).values, dtype=float)

@@ -27,8 +27,9 @@ import xarray as xr
 
 from .._version import __version__
 from ..discovery import discovery_attrs
+from ..units import UNIT_FACTORS
 from .errors import FlightDataError
-from .variables import BY_NAME, PHASE_MEANINGS, PHASE_VOCABULARY, SURFACING, UNIT_FACTORS
+from .variables import BY_NAME, PHASE_MEANINGS, PHASE_VOCABULARY, SURFACING
 
 __all__ = ["OG1_CONVENTIONS", "Og1Platform", "og1_dataset", "og1_to_netcdf", "write_og1"]
 

@@ -28,9 +28,8 @@ import gsw
 import numpy as np
 import xarray as xr
 
-from .errors import FlightDataError
+from ..units import DBAR_PA
 
-_DBAR_PA = 1e4  # gsw works in dbar
 # where a record has no position: gsw's depth and absolute salinity then differ by under
 # 0.3 % and 0.01 g/kg from those at the true latitude
 DEFAULT_LATITUDE_DEG, DEFAULT_LONGITUDE_DEG = 45.0, 0.0
@@ -129,46 +128,6 @@ BY_NAME: dict[str, Variable] = {v.name: v for v in VARIABLES}
 OG1_EXTENSIONS = ("PUMPED_VOLUME", "BATTERY_POSITION", "FIN")
 GPS_VARIABLES = ("latitude_gps", "longitude_gps")  # on their own dimension, time_gps
 
-_DEG = math.pi / 180
-# units a file may use for each SI unit: the factor to SI
-UNIT_FACTORS: dict[str, dict[str, float]] = {
-    "Pa": {"Pa": 1.0, "dbar": _DBAR_PA, "decibar": _DBAR_PA, "bar": 1e5},
-    "m": {"m": 1.0, "meter": 1.0, "meters": 1.0, "metre": 1.0, "metres": 1.0,
-          "cm": 0.01, "in": 0.0254, "inch": 0.0254},
-    "m s-1": {"m s-1": 1.0, "m/s": 1.0},
-    "rad": {"rad": 1.0, "radian": 1.0, "radians": 1.0, "degree": _DEG, "degrees": _DEG,
-            "deg": _DEG},
-    "m3": {"m3": 1.0, "m^3": 1.0, "cm3": 1e-6, "cc": 1e-6, "mL": 1e-6, "ml": 1e-6},
-    "degC": {"degC": 1.0, "degree_Celsius": 1.0, "degrees_Celsius": 1.0, "Celsius": 1.0,
-             "deg_C": 1.0, "celsius": 1.0},
-    "S m-1": {"S m-1": 1.0, "S/m": 1.0, "mS cm-1": 0.1, "mS/cm": 0.1},
-    # practical salinity is a number; OG1's example files label it "1e-3" (parts per
-    # thousand), PSS-78 "psu": the value is the same
-    "1": {"1": 1.0, "1e-3": 1.0, "0.001": 1.0, "psu": 1.0, "PSU": 1.0},
-    "kg m-3": {"kg m-3": 1.0, "kg/m3": 1.0, "kg/m^3": 1.0},
-    "degree_north": {"degree_north": 1.0, "degrees_north": 1.0, "degree_N": 1.0,
-                     "degrees_N": 1.0},
-    "degree_east": {"degree_east": 1.0, "degrees_east": 1.0, "degree_E": 1.0,
-                    "degrees_E": 1.0},
-}
-
-
-def to_si(values, units: str, si_units: str, where: str) -> np.ndarray:
-    """``values`` in ``units`` converted to ``si_units`` (a float64 array).
-
-    Raises
-    ------
-    FlightDataError
-        If ``units`` is not one hugsim knows for ``si_units``; the message names ``where``
-        (the file and the variable), the units and the ones allowed.
-    """
-    factors = UNIT_FACTORS[si_units]
-    if units not in factors:
-        raise FlightDataError(f"{where} has units {units!r}; allowed for {si_units}: "
-                              + ", ".join(repr(u) for u in factors))
-    return np.asarray(values, dtype=float) * factors[units]
-
-
 def attributes(name: str) -> dict:
     """The netCDF attributes of the Dataset variable ``name``, from the table."""
     var = BY_NAME[name]
@@ -244,18 +203,18 @@ def reader_description(function: str, *others: str) -> str:
 
 def depth_from_pressure(pressure_pa, latitude_deg: float) -> np.ndarray:
     """Depth [m, positive down] of sea pressure [Pa] at a latitude (gsw.z_from_p)."""
-    return -gsw.z_from_p(np.asarray(pressure_pa, dtype=float) / _DBAR_PA, latitude_deg)
+    return -gsw.z_from_p(np.asarray(pressure_pa, dtype=float) / DBAR_PA, latitude_deg)
 
 
 def pressure_from_depth(depth_m, latitude_deg: float) -> np.ndarray:
     """Sea pressure [Pa] at a depth [m, positive down] and latitude (gsw.p_from_z)."""
-    return gsw.p_from_z(-np.asarray(depth_m, dtype=float), latitude_deg) * _DBAR_PA
+    return gsw.p_from_z(-np.asarray(depth_m, dtype=float), latitude_deg) * DBAR_PA
 
 
 def practical_salinity(conductivity_sm, temperature_c, pressure_pa) -> np.ndarray:
     """Practical salinity (PSS-78, gsw.SP_from_C) of conductivity [S/m], in-situ
     temperature [degC] and sea pressure [Pa]."""
-    p = np.clip(np.asarray(pressure_pa, dtype=float), 0.0, None) / _DBAR_PA
+    p = np.clip(np.asarray(pressure_pa, dtype=float), 0.0, None) / DBAR_PA
     return gsw.SP_from_C(np.asarray(conductivity_sm, dtype=float) * 10.0, temperature_c, p)
 
 
@@ -266,7 +225,7 @@ def in_situ_density(salinity, temperature_c, pressure_pa, latitude_deg: float,
 
     Sea pressure below zero (a sensor's offset at the surface) counts as zero.
     """
-    p = np.clip(np.asarray(pressure_pa, dtype=float), 0.0, None) / _DBAR_PA
+    p = np.clip(np.asarray(pressure_pa, dtype=float), 0.0, None) / DBAR_PA
     absolute = gsw.SA_from_SP(salinity, p, longitude_deg, latitude_deg)
     conservative = gsw.CT_from_t(absolute, temperature_c, p)
     return gsw.rho(absolute, conservative, p)
@@ -274,7 +233,7 @@ def in_situ_density(salinity, temperature_c, pressure_pa, latitude_deg: float,
 
 __all__ = ["ASCENT", "BY_NAME", "DEFAULT_LATITUDE_DEG", "DEFAULT_LONGITUDE_DEG", "DESCENT",
            "GPS_VARIABLES", "INFLECTION", "OG1_EXTENSIONS", "PARKING", "PHASE_MEANINGS",
-           "PHASE_VOCABULARY", "PROPELLED", "SURFACING", "TRANSITION", "UNIT_FACTORS",
+           "PHASE_VOCABULARY", "PROPELLED", "SURFACING", "TRANSITION",
            "UNKNOWN", "VARIABLES", "Variable", "attributes", "datetimes", "depth_from_pressure",
            "flight_dataset", "in_situ_density", "practical_salinity", "pressure_from_depth",
-           "reader_description", "to_si"]
+           "reader_description"]
