@@ -484,8 +484,10 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``hugsim`` console script."""
     args = _parser().parse_args(argv)
     if args.command in _COMPILING_COMMANDS and not kernels_compiled():
-        print("hugsim: compiling the kernels (first run after installing, about 10-30 s; "
-              "later runs load them)", file=sys.stderr)
+        # measured on 2 cores: 35-40 s quiet, 77 s beside a test suite, 2 min reported
+        print("hugsim: compiling the kernels (first run after installing: about half a "
+              "minute on 2 quiet cores, up to a few minutes on a loaded machine; later "
+              "runs load them in about a second)", file=sys.stderr)
     try:
         if args.command == "run":
             return _run(args)

@@ -11,8 +11,8 @@ simulated throughout. What goes where:
   wings level).
 * ``PHASE``: a mission's own phases (descent, ascent, inflection, propelled, surface;
   ``drift`` has no OG1 term and is ``unknown``); a plain run's are found from its depth
-  as for measured data (:func:`hugsim.flightdata.label_segments`). ``PROFILE_NUMBER``
-  counts the dives and climbs.
+  as for measured data (:func:`hugsim.flightdata.label_segments`), and are ``propelled``
+  wherever its main thruster pushes. ``PROFILE_NUMBER`` counts the dives and climbs.
 * ``TIME_GPS``, ``LATITUDE_GPS``, ``LONGITUDE_GPS``: one fix at the end of each
   surfacing (where a glider gets its fix before it dives), at the simulated position.
 * ``PUMPED_VOLUME`` is the buoyancy change over rho g (rho in situ where the run has a
@@ -86,9 +86,16 @@ def _column(ds, *names):
 
 
 def _phases(ds: xr.Dataset, t: np.ndarray, depth: np.ndarray):
-    """OG1 PHASE and PROFILE_NUMBER of a run: the mission's phases where it has them."""
+    """OG1 PHASE and PROFILE_NUMBER of a run: the mission's phases where it has them;
+    else those found from the depth as for measured data, with every sample where the
+    main thruster pushes (the thrust the vehicle felt: its actuator state, else the
+    command) ``propelled``."""
     if "phase" not in ds:
-        return label_segments(t, depth, depth_rate(t, depth))
+        segment, profile = label_segments(t, depth, depth_rate(t, depth))
+        thrust = _column(ds, "thrust_actual", "input_thrust")
+        if thrust is not None:
+            segment = np.where(thrust > 0.0, np.int8(PROPELLED), segment)
+        return segment, profile
     meanings = ds["phase"].attrs["flag_meanings"].split()
     codes = np.array([MISSION_PHASES_OG1[m] for m in meanings], dtype=np.int8)
     segment = codes[ds["phase"].values.astype(int)]

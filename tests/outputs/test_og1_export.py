@@ -184,3 +184,21 @@ def test_a_time_outside_og1s_range_is_refused(survey, tmp_path, capsys):
                  "1900-01-01T00:00:00Z", "--start-latitude", "1", "--start-longitude",
                  "2"]) == 2
     assert "valid_min" in capsys.readouterr().err and not out.exists()
+
+
+@pytest.mark.parametrize("scenario", ["paper-thruster", "paper-glide"])
+def test_a_plain_runs_phase_is_propelled_where_its_thruster_pushes(tmp_path, scenario):
+    """Outside a mission the phases come from the depth, as for measured data; where the
+    run's thrust is on, OG1's PHASE is "propelled" (a thruster run was 90 % "inflexion")."""
+    run = tmp_path / "r"
+    assert main(["run", scenario, "--no-figures", "-o", str(run)]) == 0
+    out = tmp_path / "og1.nc"
+    assert main(["export", "og1", str(run), "-o", str(out), "--start-time", START,
+                 "--start-latitude", str(LAT), "--start-longitude", str(LON)]) == 0
+    with h5netcdf.File(run / "run.nc", "r") as f:
+        thrust = f["input_thrust"][:]
+    with xr.open_dataset(out) as ds:
+        phase = ds["PHASE"].values
+    assert phase.shape == thrust.shape
+    np.testing.assert_array_equal(phase == PHASE_IDS["propelled"], thrust > 0)
+    assert (thrust > 0).any() == (scenario == "paper-thruster")
