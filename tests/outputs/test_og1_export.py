@@ -202,3 +202,13 @@ def test_a_plain_runs_phase_is_propelled_where_its_thruster_pushes(tmp_path, sce
     assert phase.shape == thrust.shape
     np.testing.assert_array_equal(phase == PHASE_IDS["propelled"], thrust > 0)
     assert (thrust > 0).any() == (scenario == "paper-thruster")
+
+
+def test_the_phase_flag_meanings_are_the_vocabularys_words(survey):
+    """OG1's phase vocabulary spells the turn "inflexion"; flag_meanings lists the codes'
+    words in code order."""
+    with xr.open_dataset(survey[1]) as ds:
+        attrs = ds["PHASE"].attrs
+    words = sorted(PHASE_IDS, key=PHASE_IDS.get)
+    assert attrs["flag_meanings"].split() == words
+    assert list(attrs["flag_values"]) == [PHASE_IDS[w] for w in words]

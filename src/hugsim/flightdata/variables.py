@@ -36,8 +36,8 @@ DEFAULT_LATITUDE_DEG, DEFAULT_LONGITUDE_DEG = 45.0, 0.0
 
 # OG1 PHASE (vocabularyCollection/phase.md of the OG format manual): the segment codes
 UNKNOWN, ASCENT, DESCENT, SURFACING, PARKING, INFLECTION, PROPELLED, TRANSITION = range(8)
-PHASE_MEANINGS = ("unknown", "ascent", "descent", "surfacing", "parking", "inflection",
-                  "propelled", "transition")
+PHASE_MEANINGS = ("unknown", "ascent", "descent", "surfacing", "parking", "inflexion",
+                  "propelled", "transition")  # the vocabulary's spelling: "inflexion"
 PHASE_VOCABULARY = ("https://github.com/OceanGlidersCommunity/OG-format-user-manual/blob/main/"
                     "vocabularyCollection/phase.md")
 
