@@ -532,6 +532,11 @@ def main(argv: list[str] | None = None) -> int:
     except _USER_ERRORS as exc:
         print(f"hugsim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except MemoryError as exc:  # a request within the limits that the machine cannot hold
+        print(f"hugsim: error: not enough memory: {exc or 'an allocation failed'}"
+              f"{_available_memory()}; ask for less (a coarser --dt, a shorter run, fewer "
+              "runs) or keep the limits' defaults (docs/reliability.md)", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt as exc:
         from .ensemble import EnsembleInterrupted
         print(f"hugsim: {exc}" if isinstance(exc, EnsembleInterrupted) else
@@ -546,6 +551,15 @@ def main(argv: list[str] | None = None) -> int:
         print("hugsim: internal error (a bug in hugsim; please report it with the traceback "
               "above)", file=sys.stderr)
         return EXIT_INTERNAL
+
+
+def _available_memory() -> str:
+    """", with N GiB available" from the operating system, where it says (POSIX)."""
+    try:
+        free = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return ""
+    return f" (this machine has {free / 2**30:.3g} GiB of memory free)"
 
 
 def _run(args) -> int:

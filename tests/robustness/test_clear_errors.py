@@ -94,3 +94,12 @@ def test_an_input_file_that_declares_billions_of_values_is_refused_before_readin
     from hugsim.flightdata import read_og1
     with pytest.raises(UserError, match="HUGSIM_MAX_INPUT_BYTES"):
         read_og1(workdir / "huge.nc")
+
+
+def test_a_run_beyond_the_machines_memory_is_a_clear_error(cli, workdir, monkeypatch):
+    """With the output limit raised past the machine: a 7 TiB grid is exit 2 saying what
+    was asked and what the machine has free, and leaves no output folder."""
+    monkeypatch.setenv("HUGSIM_MAX_OUTPUT_BYTES", "1e15")
+    code, _, err = cli("run", "paper-thruster", "--dt", "1e-9", "--no-figures", "-o", "r")
+    _clean_error(code, err, "not enough memory", "TiB", "GiB of memory free")
+    assert not (workdir / "r").exists()
