@@ -554,7 +554,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _available_memory() -> str:
-    """", with N GiB available" from the operating system, where it says (POSIX)."""
+    """" (this machine has N GiB of memory free)" where the system says (POSIX), else
+    nothing."""
     try:
         free = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
     except (AttributeError, ValueError, OSError):

@@ -231,13 +231,14 @@ def export_og1(source: str | Path, output: str | Path | None = None, *, start_ti
     path = _run_file(Path(source))
     try:
         with xr.open_dataset(path, engine="h5netcdf", decode_times=False) as ds:
-            check_declared_input(ds, path)
-            og1 = og1_of_run(ds.load(), start_time=start_time, latitude_deg=latitude_deg,
-                             longitude_deg=longitude_deg)
+            check_declared_input(ds, path)  # (its message names the file)
+            try:
+                og1 = og1_of_run(ds.load(), start_time=start_time,
+                                 latitude_deg=latitude_deg, longitude_deg=longitude_deg)
+            except UserError as exc:  # what the file holds, or what the options add to it
+                raise UserError(f"{path}: {exc}") from None
     except (OSError, KeyError) as exc:
         raise UserError(f"{path}: not a hugsim run file ({exc})") from None
-    except UserError as exc:  # what the file holds, or what the command line adds to it
-        raise UserError(f"{path}: {exc}") from None
     if output is not None:
         out, source_id = Path(output), None
     else:  # a name derived from the data: one safe component, kept for this run file

@@ -29,6 +29,15 @@ def builtin_names(folder: str) -> list[str]:
     return sorted(p.name[:-5] for p in builtin_dir(folder).iterdir() if p.name.endswith(".toml"))
 
 
+def _refuse_long_names(path: Path, label: str, error: type[Exception]) -> None:
+    """Raise ``error`` naming the first name in ``path`` too long for a file system (before
+    any look-up, which would fail with a bare "File name too long")."""
+    long = too_long_name(path)
+    if long is not None:
+        raise error(f"{label}: the name {shown(long, 30)} is {len(long.encode())} bytes "
+                    "long; file names are at most 255 bytes")
+
+
 def resolve_builtin(name_or_path: str | Path, folder: str, what: str, error: type[Exception],
                     builtin_word: str = "built-in") -> Path:
     """A built-in name or a path to a TOML file -> the file's path.
@@ -37,10 +46,7 @@ def resolve_builtin(name_or_path: str | Path, folder: str, what: str, error: typ
     not exist raises FileNotFoundError ("{what} file not found").
     """
     path = Path(name_or_path)
-    long = too_long_name(path)
-    if long is not None:
-        raise error(f"{what} {shown(str(name_or_path))}: the name {shown(long, 30)} is "
-                    f"{len(long.encode())} bytes long; file names are at most 255 bytes")
+    _refuse_long_names(path, f"{what} {shown(str(name_or_path))}", error)
     try:
         is_file = path.is_file()
     except OSError as exc:
@@ -108,11 +114,7 @@ def copy_builtin(kind: str, name: str, destination: str | Path | None = None, *,
                         f"{', '.join(builtin_names(folder))}")
     content = (builtin_dir(folder) / f"{name}.toml").read_bytes()
     out = Path(destination) if destination is not None else Path(f"{name}.toml")
-    long = too_long_name(out)
-    if long is not None:
-        raise OutputPathError(f"cannot write {shown(str(out))}: the name {shown(long, 30)} is "
-                              f"{len(long.encode())} bytes long; file names are at most "
-                              "255 bytes")
+    _refuse_long_names(out, f"cannot write {shown(str(out))}", OutputPathError)
     try:
         if out.is_dir():
             out = out / f"{name}.toml"

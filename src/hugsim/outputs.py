@@ -47,16 +47,17 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import NoReturn
 
 from ._version import __version__
-from .checks import NAME_MAX
+from .checks import NAME_MAX, too_long_name
 from .errors import OutputPathError, UserError
 
 MARKER = ".hugsim-result"
 #: The record, in each folder hugsim writes single files to, of what it wrote there.
 REGISTRY = ".hugsim-files"
 PATH_MAX = 4096  # bytes in a whole path (Linux)
-FORCE_HINT = "give --force (force=True) to replace it anyway, or choose a new name"
+_FORCE_HINT = "give --force (force=True) to replace it anyway, or choose a new name"
 
 
 def file_name_part(text: str, *, fallback: str = "hugsim") -> str:
@@ -138,13 +139,24 @@ def _why_not_replaceable(out: Path) -> str | None:
     return None
 
 
-def _why_not_replaceable_file(out: Path, kind: str, source: str | None) -> str | None:
-    """Why the existing file ``out`` must not be replaced by a ``kind`` (from ``source``),
-    or None if hugsim wrote it as that kind and nobody changed it since."""
+def _recorded(out: Path) -> tuple[dict | None, str | None]:
+    """The record's entry for the existing file ``out``, and the file's SHA-256 if the
+    entry lists it (hugsim wrote it and nobody changed it since), else None."""
     entry = read_registry(out.parent).get(out.name)
     if entry is None:
+        return None, None
+    digest = file_sha256(out)
+    return entry, digest if digest in (entry["sha256"], entry.get("replacing_sha256")) \
+        else None
+
+
+def _why_not_replaceable_file(entry: dict | None, own: str | None, kind: str,
+                              source: str | None) -> str | None:
+    """Why the existing file with this record ``entry`` (and its hash ``own`` if the entry
+    lists it) must not be replaced by a ``kind`` (from ``source``), or None."""
+    if entry is None:
         return "exists and hugsim did not write it"
-    if file_sha256(out) not in (entry["sha256"], entry.get("replacing_sha256")):
+    if own is None:
         return "has changed since hugsim wrote it"
     if entry.get("kind") != kind:
         return f"is a {entry.get('kind')} that hugsim wrote, not a {kind}"
@@ -152,15 +164,6 @@ def _why_not_replaceable_file(out: Path, kind: str, source: str | None) -> str |
         return (f"is the {kind} of another input "
                 f"({entry.get('source_label') or 'unknown'}), not of this one")
     return None
-
-
-def _own_sha256(out: Path) -> str | None:
-    """The SHA-256 of ``out`` if it is a file the record lists with that hash, else None."""
-    entry = read_registry(out.parent).get(out.name)
-    if entry is None or not out.is_file():
-        return None
-    digest = file_sha256(out)
-    return digest if digest in (entry["sha256"], entry.get("replacing_sha256")) else None
 
 
 def _few(names: list[str]) -> str:
@@ -172,7 +175,7 @@ def _check_path(out: Path) -> None:
     if len(os.fsencode(out.name)) > NAME_MAX:
         raise OutputPathError(f"output name {out.name[:40]}... is {len(os.fsencode(out.name))}"
                               f" bytes long; file systems allow at most {NAME_MAX}")
-    long = next((p for p in out.parts if len(os.fsencode(p)) > NAME_MAX), None)
+    long = too_long_name(out.parent)
     if long is not None:
         raise OutputPathError(f"output path {str(out)[:60]}...: the folder name {long[:40]}... "
                               f"is {len(os.fsencode(long))} bytes long; file systems allow "
@@ -203,18 +206,23 @@ def _check_directory(out: Path) -> None:
                                   "(choose a new directory, or remove it yourself)")
 
 
-def _check_file(out: Path, kind: str, force: bool, source: str | None) -> None:
+def _check_file(out: Path, kind: str, force: bool, source: str | None) -> str | None:
+    """Refuse ``out`` unless it may be written; return the SHA-256 of the file there if it
+    is hugsim's own, unchanged (what the record keeps while it is replaced)."""
     _check_path(out)
     if out.is_dir():
         raise OutputPathError(f"output path {out} is a directory; give a file name")
-    if out.exists() and not out.is_file():
+    if not out.exists():
+        return None
+    if not out.is_file():
         raise OutputPathError(f"output path {out} exists and is not a regular file; "
                               "choose a new name")
-    if out.exists() and not force:
-        reason = _why_not_replaceable_file(out, kind, source)
-        if reason:
-            raise OutputPathError(f"output file {out} {reason}; refusing to replace it "
-                                  f"({FORCE_HINT})")
+    entry, own = _recorded(out)
+    reason = None if force else _why_not_replaceable_file(entry, own, kind, source)
+    if reason:
+        raise OutputPathError(f"output file {out} {reason}; refusing to replace it "
+                              f"({_FORCE_HINT})")
+    return own
 
 
 def check_output_file(out: str | Path, *, kind: str, force: bool = False,
@@ -384,7 +392,7 @@ def _umask_mode(mode: int) -> int:
     return mode & ~umask
 
 
-def _park(staged: Path, out: Path, reason: str, suffix: str = "") -> Path:
+def _park(staged: Path, out: Path, reason: str, suffix: str = "") -> NoReturn:
     """The destination changed during the job: keep the new result under a visible name."""
     stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
     stem = out.name[:len(out.name) - len(suffix)] if suffix else out.name
@@ -540,7 +548,7 @@ def result_file(out: str | Path, *, kind: str, force: bool = False,
     out = Path(out)
 
     def check():
-        _check_file(out, kind, force, source)
+        return _check_file(out, kind, force, source)
 
     with _staged(out, check) as journal:
         staged = journal.new_name("tmp", out.suffix)
@@ -551,7 +559,7 @@ def result_file(out: str | Path, *, kind: str, force: bool = False,
                 os.fsync(f.fileno())
             staged.chmod(_umask_mode(0o666))
             try:
-                check()
+                old = check()
             except OutputPathError as exc:
                 _park(staged, out, str(exc), out.suffix)
             entry = {"sha256": file_sha256(staged), "kind": kind,
@@ -562,7 +570,6 @@ def result_file(out: str | Path, *, kind: str, force: bool = False,
             # recorded before the rename (with the old file's hash beside the new one if
             # the old one is hugsim's own) and after it alone: a kill between the two
             # leaves a record that accepts whichever of hugsim's files is in place
-            old = _own_sha256(out)
             _register(out, entry if old is None else {**entry, "replacing_sha256": old},
                       journal)
             os.replace(staged, out)
@@ -584,6 +591,6 @@ FIGURE_FORMATS = ("png", "pdf", "svg")
 #: Resolution of PNG figures (and of anything rasterized in a PDF or SVG) [dots/in].
 FIGURE_DPI = 200
 
-__all__ = ["FIGURE_DPI", "FIGURE_FORMATS", "FORCE_HINT", "MARKER", "REGISTRY",
+__all__ = ["FIGURE_DPI", "FIGURE_FORMATS", "MARKER", "REGISTRY",
            "check_output_file", "file_name_part", "file_sha256", "read_marker", "read_registry",
            "result_directory", "result_file", "write_file"]

@@ -16,18 +16,16 @@ import numpy as np
 import pytest
 import scipy.io
 
+from .test_clear_errors import START, _clean_error
 from .test_data_loss import CALIBRATION
 
-START = ["--start-time", "2025-06-15T12:00:00Z", "--start-latitude", "54.2",
-         "--start-longitude", "7.9"]
 TRIM = ("trim", "level", "--speed", "0.5")
 LINEARIZE = ("linearize", "hug-consistent", "--at", "level:0.79")
 
 
 def _refused(code: int, err: str, path) -> None:
-    assert code == 2, err
-    assert "Traceback" not in err
-    assert str(path) in err and "--force" in err
+    """Exit 2, no traceback, the message names the path and --force."""
+    _clean_error(code, err, str(path), "--force")
 
 
 # ------------------------------------------------------------------- trim --json

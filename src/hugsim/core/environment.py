@@ -49,11 +49,6 @@ def pack_water(depth=(), density=(), temperature=(), pressure=(), current_times=
                                                 times, depths, table.ravel()]))
 
 
-def water_levels(water) -> int:
-    """The number of levels of a packed water column (0: the vehicle's uniform water)."""
-    return int(water[W_LEVELS])
-
-
 def current_times_count(water) -> int:
     """The number of times of a packed current table (0: the model's constant current)."""
     return int(water[W_TIMES])

@@ -34,10 +34,15 @@ That restriction is exact when the vertical plane is invariant (y_G = y_B = 0, I
 from math import isfinite
 
 from . import layout as L
-from .actuator_dynamics import actuator_positions, actuator_rates, pump_power_limit
+from .actuator_dynamics import (
+    actuator_positions,
+    actuator_rates,
+    pump_power_limit,
+    pump_power_rate_limit,
+)
 from .actuators import control_forces, moving_mass_cg, moving_mass_inertia
 from .damping import damping_forces
-from .environment import hull_volume, sea_at, water_at
+from .environment import hull_volume, sea_at
 from .hydrostatics import engine_moment, restoring_vector
 from .jit import kernel
 from .kinematics import attitude_rates, body_components, position_rates
@@ -248,7 +253,7 @@ def rhs_in_sea(kind, x, inputs, prm, sea, pump_limit, work, dx):
     return STATUS_OK
 
 
-@kernel(inline="always")  # where the water record is: one lookup, no reference counts
+@kernel(inline="always")  # where the water array is: one look-up per evaluation
 def model_rhs(kind, t, x, inputs, prm, water, work, dx):
     """The model's right-hand side at time t with a status: STATUS_OK, _SINGULAR or
     _NONFINITE. The sea at the vehicle's depth is looked up once (``sea_at``) and shared
@@ -260,12 +265,9 @@ def model_rhs(kind, t, x, inputs, prm, water, work, dx):
     depth = x[L.X_Z] if kind == KIND_6DOF else x[L.XL_Z]
     sea = sea_at(t, depth, water, prm)
     pump_limit = 0.0
-    if prm[L.P_ACTUATORS] != 0.0:
-        if depth >= 0.0:
-            pump_limit = pump_power_limit(sea.density, sea.pressure, prm)
-        else:  # above the surface: the water at the surface
-            rho, _, p = water_at(0.0, water, prm)
-            pump_limit = pump_power_limit(rho, p, prm)
+    if prm[L.P_ACTUATORS] != 0.0:  # under water the forces' look-up serves the pump too
+        pump_limit = pump_power_limit(sea.density, sea.pressure, prm) if depth >= 0.0 \
+            else pump_power_rate_limit(depth, prm, water)  # the water at the surface
     return rhs_in_sea(kind, x, inputs, prm, sea, pump_limit, work, dx)
 
 

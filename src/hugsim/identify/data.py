@@ -20,7 +20,8 @@ import xarray as xr
 
 from ..checks import shown
 from ..errors import UserError
-from ..flightdata import ASCENT, DESCENT, PHASE_MEANINGS, VARIABLES
+from ..flightdata import ASCENT, DESCENT, PHASE_MEANINGS
+from ..flightdata.variables import BY_NAME
 
 __all__ = ["NEEDED", "IdentificationError", "Masks", "Split", "split"]
 
@@ -79,8 +80,7 @@ class Masks:
         for name in NEEDED:
             finite = np.isfinite(flight[name].values)
             if ok.size and not finite.any():  # say which, not "the masks leave 0 samples"
-                og1 = next((f", OG1 {v.og1_name}" for v in VARIABLES
-                            if v.name == name and v.og1_name), "")
+                og1 = f", OG1 {BY_NAME[name].og1_name}" if BY_NAME[name].og1_name else ""
                 raise IdentificationError(
                     f"the flight data's {name}{og1} has no finite value in its "
                     f"{ok.size} samples: the file does not log it (or not on this time "
