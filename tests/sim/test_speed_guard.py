@@ -1,8 +1,9 @@
 """Guards on the compiled path's speed.
 
-The one that does not depend on the machine at all: a compiled run allocates a fixed
-number of arrays whatever its length (numba's allocation counters, in this process), so
-nothing in the step loop allocates.
+The one that does not depend on the machine at all: a compiled run allocates no array in
+numba, whatever its length (numba's allocation counters, in this process): its working
+arrays come from Python and the kernels run without numba's runtime (core/jit.py), so
+nothing in the step loop allocates or counts references atomically.
 
 The one that depends on the load only weakly: the 1000 s paper-thruster run on the
 compiled path against the same run on the scipy path, in this process, as a ratio of best
@@ -16,10 +17,12 @@ and a load that slows the process slows both alike. Measured on the 2-core devel
 machine (docs/performance.md): 9.6 on both models when the water record cost seven
 reference counts per use (commits e8887fb..de5983b), 15-19 after the water was packed
 into one array and looked up once per evaluation (18-19 at cba2553, before the real
-ocean). The bound, 12, fails that regression on a quiet machine; under a heavy load the
-Python-bound scipy path slows more than the compiled one (the old code measured 13-14
-while the test suite ran beside it), so a load can hide a regression but not fail good
-code (15-21 measured under the same load).
+ocean), and 41 (6-DOF) and 54 (longitudinal) once the kernels ran without numba's
+runtime (2026-12-21: its atomic reference counts had been 57 % of the compiled run). The
+bound, 25, fails a return of the reference counting (15-21) on a quiet machine; under a
+heavy load the Python-bound scipy path slows more than the compiled one (the old code
+measured 13-14 while the test suite ran beside it, against 9.6 quiet), so a load can
+hide a regression but not fail good code.
 """
 
 import time
@@ -30,7 +33,7 @@ from numba.core.runtime import rtsys
 from hugsim import GliderModel, simulate
 from hugsim.scenario import inputs_from_table, load_scenario
 
-RATIO_AT_LEAST = 12.0
+RATIO_AT_LEAST = 25.0
 
 
 def _best(run, repeat: int) -> float:
@@ -62,7 +65,7 @@ def test_the_compiled_path_stays_much_cheaper_than_the_scipy_path(hug, kind):
         "run): the compiled right-hand side or driver got dearer")
 
 
-def test_a_compiled_run_allocates_the_same_whatever_its_length(hug):
+def test_a_compiled_run_allocates_nothing_in_numba_whatever_its_length(hug):
     nrt = pytest.importorskip("numba.core.runtime._nrt_python")
     was_on = nrt.memsys_stats_enabled()
     nrt.memsys_enable_stats()
@@ -79,8 +82,7 @@ def test_a_compiled_run_allocates_the_same_whatever_its_length(hug):
                 counts.append((after.alloc - before.alloc, after.free - before.free))
                 evaluations.append(run.solver["nfev"])
             assert evaluations[1] > 20 * evaluations[0]
-            assert counts[0] == counts[1], (kind, counts)  # nothing per step
-            assert counts[0][0] == counts[0][1]  # and nothing leaked
+            assert counts == [(0, 0), (0, 0)], (kind, counts)  # nothing per run or step
     finally:
         if not was_on:
             nrt.memsys_disable_stats()

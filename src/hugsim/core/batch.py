@@ -2,9 +2,12 @@
 
 Each run r integrates the same scheduled inputs with its own parameter vector
 ``params[r]`` (layout in :mod:`hugsim.core.layout`) and initial state ``y0[r]`` by
-:func:`hugsim.core.integrate.integrate`, in a ``numba.prange`` loop over runs. A run
-reads only its own row of every input and writes only its own row of every output, so
-the results do not depend on the number of threads or on which thread ran which run.
+:func:`hugsim.core.integrate.integrate`, in a ``numba.prange`` loop over blocks of runs:
+block b flies runs b, b + B, b + 2B, ... with its own working arrays (the B rows of a
+:class:`~hugsim.core.records.BatchScratch`; the kernel allocates nothing, :mod:`hugsim.core.jit`). A run reads
+only its own row of every input and writes only its own row of every output, and every
+working array is set before it is read, so the results do not depend on the number of
+threads, the number of blocks or on which thread ran which run.
 
 Per-run metrics are computed from the states on the output grid (the samples that
 :class:`hugsim.results.SimResult` holds), with the definitions of
@@ -32,9 +35,9 @@ import numpy as np
 from numba import prange
 
 from . import layout as L
-from .integrate import integrate
+from .integrate import integrate, new_scratch
 from .jit import kernel
-from .records import Forcing
+from .records import BatchScratch, Forcing, Scratch
 from .rhs import KIND_6DOF
 
 # metric slots of the (R, N_METRICS) output array
@@ -90,16 +93,65 @@ def trajectory_metrics(kind, grid, out, n_out, m):
     m[M_DX] = out[n_out - 1, ix] - out[0, ix]
 
 
+def new_batch_scratch(blocks, tableau, n, n_grid, store):
+    """The working arrays of ``blocks`` blocks for ``tableau``, n states and an output grid
+    of n_grid times; ``store``: the trajectories are stored (no sample buffers needed)."""
+    one = new_scratch(tableau, n)
+    return BatchScratch(*(np.zeros((blocks, *a.shape)) for a in one),
+                        np.zeros((0 if store else blocks, n_grid, n)))
+
+
 @kernel
-def _integrate_one(kind, prm, y0, span, schedule, water, tableau, control, guard, stops, out):
-    """One run of :func:`integrate_many`, its Forcing built here, outside prange."""
-    return integrate(kind, prm, y0, span, Forcing(schedule, water), tableau, control, guard,
-                     stops, out)
+def _integrate_block(block, n_blocks, kind, params, y0, active, span, schedule, water,
+                     tableau, control, guard, stops, results, scratch):
+    """The runs block, block + n_blocks, ... of :func:`integrate_many`, with the block's
+    working arrays (its Scratch and Forcing built here, outside prange)."""
+    b = block
+    mine = Scratch(scratch.work[b], scratch.inputs[b], scratch.stages[b], scratch.state[b],
+                   scratch.ends[b], scratch.scale[b], scratch.error[b], scratch.dense[b],
+                   scratch.probe[b])
+    forcing = Forcing(schedule, water)
+    grid = span.grid
+    n = y0.shape[1]
+    (status, reason, index, n_out, t_final, t_event, nfev, nsteps, nrejected, y_final, y_bad,
+     metrics, trajectories) = results
+    store = trajectories.shape[0] == params.shape[0]
+    for r in range(block, params.shape[0], n_blocks):
+        if active[r] == 0:
+            status[r] = RUN_SKIPPED
+            reason[r] = 0
+            index[r] = -1
+            n_out[r] = 0
+            t_final[r] = nan
+            t_event[r] = nan
+            nfev[r] = nsteps[r] = nrejected[r] = 0
+            for i in range(n):
+                y_final[r, i] = nan
+                y_bad[r, i] = nan
+            for k in range(metrics.shape[1]):
+                metrics[r, k] = nan
+            continue
+        out = trajectories[r] if store else scratch.samples[b]
+        o = integrate(kind, params[r], y0[r], span, forcing, tableau, control, guard, stops,
+                      out, mine)
+        status[r] = o.status
+        reason[r] = o.reason
+        index[r] = o.index
+        n_out[r] = o.n_out
+        t_final[r] = o.t_final
+        t_event[r] = o.t_event
+        for i in range(n):
+            y_final[r, i] = o.y_final[i]
+            y_bad[r, i] = o.y_bad[i]
+        nfev[r] = o.nfev
+        nsteps[r] = o.nsteps
+        nrejected[r] = o.nrejected
+        trajectory_metrics(kind, grid, out, o.n_out, metrics[r])
 
 
 @kernel(parallel=True, nogil=True)
 def integrate_many(kind, params, y0, active, span, schedule, water, tableau, control, guard,
-                   stops, results):
+                   stops, results, scratch):
     """Integrate R runs in parallel, one parameter vector and initial state per run.
 
     Parameters
@@ -122,49 +174,13 @@ def integrate_many(kind, params, y0, active, span, schedule, water, tableau, con
         Receives each run's :class:`~hugsim.core.records.Outcome` fields, the metrics of
         the module docstring, and in ``trajectories`` (R, n_grid, n_states) each run's
         states on ``span.grid`` (rows after the run's last sample are left as they are);
-        a ``trajectories`` of first dimension 0 stores nothing (each run then uses a
-        scratch buffer of its own).
+        a ``trajectories`` of first dimension 0 stores nothing (each block's runs then
+        write into its ``scratch.samples``).
+    scratch : BatchScratch
+        The working arrays (:func:`new_batch_scratch`); its number of blocks B sets how
+        many threads can work at once.
     """
-    grid = span.grid
-    n_runs = params.shape[0]
-    n_grid = grid.shape[0]
-    n = y0.shape[1]
-    # the output arrays as locals: numba's parfor lowering loses writes made through a
-    # tuple's fields inside prange (numba 0.68)
-    (status, reason, index, n_out, t_final, t_event, nfev, nsteps, nrejected, y_final, y_bad,
-     metrics, trajectories) = results
-    store = trajectories.shape[0] == n_runs and n_runs > 0
-    for r in prange(n_runs):
-        if active[r] == 0:
-            status[r] = RUN_SKIPPED
-            reason[r] = 0
-            index[r] = -1
-            n_out[r] = 0
-            t_final[r] = nan
-            t_event[r] = nan
-            nfev[r] = nsteps[r] = nrejected[r] = 0
-            for i in range(n):
-                y_final[r, i] = nan
-                y_bad[r, i] = nan
-            for k in range(metrics.shape[1]):
-                metrics[r, k] = nan
-            continue
-        if store:
-            out = trajectories[r]
-        else:
-            out = np.empty((n_grid, n))
-        o = _integrate_one(kind, params[r], y0[r], span, schedule, water, tableau, control,
-                           guard, stops, out)
-        status[r] = o.status
-        reason[r] = o.reason
-        index[r] = o.index
-        n_out[r] = o.n_out
-        t_final[r] = o.t_final
-        t_event[r] = o.t_event
-        for i in range(n):
-            y_final[r, i] = o.y_final[i]
-            y_bad[r, i] = o.y_bad[i]
-        nfev[r] = o.nfev
-        nsteps[r] = o.nsteps
-        nrejected[r] = o.nrejected
-        trajectory_metrics(kind, grid, out, o.n_out, metrics[r])
+    n_blocks = scratch.work.shape[0]
+    for block in prange(n_blocks):
+        _integrate_block(block, n_blocks, kind, params, y0, active, span, schedule, water,
+                         tableau, control, guard, stops, results, scratch)

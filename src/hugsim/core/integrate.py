@@ -15,7 +15,7 @@ import numpy as np
 
 from . import layout as L
 from .jit import kernel
-from .records import Outcome
+from .records import Outcome, Scratch
 from .rhs import KIND_6DOF, STATUS_OK, scheduled_rhs, surfacing_depth
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
@@ -155,7 +155,7 @@ def _halted(control, attempts):
 
 
 @kernel
-def integrate(kind, prm, y0, span, forcing, tableau, control, guard, stops, out):
+def integrate(kind, prm, y0, span, forcing, tableau, control, guard, stops, out, scratch):
     """Integrate from span.cuts[0] to span.cuts[-1], restarting at each cut (a schedule
     breakpoint), with the explicit Runge-Kutta method ``tableau``.
 
@@ -181,10 +181,15 @@ def integrate(kind, prm, y0, span, forcing, tableau, control, guard, stops, out)
         The built-in terminal events.
     out : (n_grid, n) float64
         Receives the solution on ``span.grid`` (rows up to ``Outcome.n_out``).
+    scratch : Scratch
+        The working arrays (:func:`new_scratch` for ``tableau`` and n); nothing is
+        allocated here.
 
     Returns
     -------
     Outcome
+        Its ``y_final`` and ``y_bad`` are rows of ``scratch``: copy them before the scratch
+        serves another run.
 
     The kernel stops with RUN_HALTED within HALT_CHECK_EVERY step attempts of a caller
     setting ``control.halt`` (Ctrl-C, a wall-time budget). Python calls it through
@@ -194,16 +199,16 @@ def integrate(kind, prm, y0, span, forcing, tableau, control, guard, stops, out)
     adaptive = tableau.error_order > 0
     s = tableau.b.shape[0]
     n = y0.shape[0]
-    work = np.zeros(L.N_WORK)
-    inputs = np.zeros(L.N_INPUTS)
-    K = np.zeros((s + 1, n))
-    y = y0.copy()
-    ys = np.empty((2, n))  # a stage's state, and the step's end
+    work, inputs, K, y, ys = (scratch.work, scratch.inputs, scratch.stages, scratch.state,
+                              scratch.ends)
+    scale, err, q, tmp = scratch.scale, scratch.error, scratch.dense, scratch.probe
     y_stage, y_new = ys[0], ys[1]
-    scale = np.empty(n)
-    err = np.empty(n)
-    q = np.zeros((n, 4))
-    tmp = np.empty(n)
+    for i in range(work.shape[0]):  # the caches start empty (layout.WORK_OK_*)
+        work[i] = 0.0
+    for i in range(inputs.shape[0]):
+        inputs[i] = 0.0
+    for i in range(n):
+        y[i] = y0[i]
     iz = L.X_Z if kind == KIND_6DOF else L.XL_Z
     surface_stop = surfacing_depth(prm) if stops.surface else nan
     nfev = nsteps = nrej = 0
@@ -213,7 +218,8 @@ def integrate(kind, prm, y0, span, forcing, tableau, control, guard, stops, out)
         return Outcome(RUN_DIVERGED, reason, index, 0, t, t, 0, 0, 0, y, y)
     n_out = 0
     while n_out < grid.shape[0] and grid[n_out] <= t * (1 + 1e-14):
-        out[n_out] = y
+        for i in range(n):
+            out[n_out, i] = y[i]
         n_out += 1
     grow = 1.0 / (tableau.error_order + 1)  # step exponent of the error estimate
     for seg in range(cuts.shape[0] - 1):
@@ -323,7 +329,7 @@ def integrate(kind, prm, y0, span, forcing, tableau, control, guard, stops, out)
             n_out = _sample(y, q, h, t, min(t_new, t_stop), grid, n_out, out)
             if event != 0:
                 return Outcome(RUN_EVENT, event, iz, n_out, t_stop, t_stop, nfev, nsteps, nrej,
-                               tmp.copy(), y)
+                               tmp, y)
             t = t_new
             for i in range(n):
                 y[i] = y_new[i]
@@ -331,29 +337,44 @@ def integrate(kind, prm, y0, span, forcing, tableau, control, guard, stops, out)
     return Outcome(RUN_COMPLETED, WHY_NONE, -1, n_out, t, inf, nfev, nsteps, nrej, y, y)
 
 
+def new_scratch(tableau, n):
+    """The working arrays of :func:`integrate` for ``tableau`` and n states."""
+    s = tableau.b.shape[0]
+    return Scratch(np.zeros(L.N_WORK), np.zeros(L.N_INPUTS), np.zeros((s + 1, n)),
+                   np.zeros(n), np.zeros((2, n)), np.zeros(n), np.zeros(n), np.zeros((n, 4)),
+                   np.zeros(n))
+
+
 @kernel(nogil=True)
 def integrate_fields(kind, prm, y0, span, forcing, tableau, control, guard, stops, out,
-                     fields, ends):
-    """:func:`integrate` without the GIL, its Outcome written into ``fields`` (the nine
-    numbers, float64) and ``ends`` (rows y_final, y_bad); see :func:`integrate_outcome`."""
-    o = integrate(kind, prm, y0, span, forcing, tableau, control, guard, stops, out)
+                     scratch, fields, ends):
+    """:func:`integrate` without the GIL, its Outcome written into ``fields`` (the nine numbers,
+    float64) and ``ends`` (rows y_final, y_bad); see :func:`integrate_outcome`."""
+    o = integrate(kind, prm, y0, span, forcing, tableau, control, guard, stops, out,
+                  scratch)
     fields[0], fields[1], fields[2], fields[3] = o.status, o.reason, o.index, o.n_out
     fields[4], fields[5] = o.t_final, o.t_event
     fields[6], fields[7], fields[8] = o.nfev, o.nsteps, o.nrejected
-    ends[0, :] = o.y_final
-    ends[1, :] = o.y_bad
+    for i in range(y0.shape[0]):
+        ends[0, i] = o.y_final[i]
+        ends[1, i] = o.y_bad[i]
 
 
-def integrate_outcome(kind, prm, y0, span, forcing, tableau, control, guard, stops, out):
-    """:func:`integrate` called from Python: the same arguments and Outcome, run without
-    the GIL (so that the caller can wait in another thread and set ``control.halt``).
+def integrate_outcome(kind, prm, y0, span, forcing, tableau, control, guard, stops, out,
+                      scratch=None):
+    """:func:`integrate` called from Python: the same arguments and Outcome (its arrays
+    copies), run without the GIL (so that the caller can wait in another thread and set
+    ``control.halt``). ``scratch``: the working arrays (:func:`new_scratch`; None: new
+    ones), which a caller that integrates many times may keep.
 
     The kernel writes the Outcome into arrays given to it and returns nothing: numba's
     boxing of a returned array fails when a Ctrl-C is pending (a SystemError; inside a
     NamedTuple, a segmentation fault)."""
     fields, ends = np.empty(9), np.empty((2, y0.shape[0]))
+    if scratch is None:
+        scratch = new_scratch(tableau, y0.shape[0])
     integrate_fields(kind, prm, y0, span, forcing, tableau, control, guard, stops, out,
-                     fields, ends)
+                     scratch, fields, ends)
     status, reason, index, n_out, nfev, nsteps, nrej = (
         int(fields[k]) for k in (0, 1, 2, 3, 6, 7, 8))
     return Outcome(status, reason, index, n_out, float(fields[4]), float(fields[5]), nfev,

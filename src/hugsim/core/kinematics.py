@@ -8,10 +8,10 @@ transform, here ``euler_rate_matrix`` (paper note 17).
 import numpy as np
 
 from . import layout as L
-from .jit import kernel
+from .jit import allocating_kernel, kernel
 
 
-@kernel
+@allocating_kernel
 def rotation_matrix(phi, theta, psi):
     """J1(eta_2) of eq. 2: body-fixed linear velocity to NED position rates."""
     cphi, sphi = np.cos(phi), np.sin(phi)
@@ -30,7 +30,7 @@ def rotation_matrix(phi, theta, psi):
     return out
 
 
-@kernel
+@allocating_kernel
 def euler_rate_matrix(phi, theta):
     """J2(eta_2) of eq. 4: body angular velocity [p, q, r] to Euler-angle rates.
 
@@ -87,7 +87,7 @@ def attitude_rates(phi, theta, p, q, r):
     return phid, thetad, psid
 
 
-@kernel
+@allocating_kernel
 def ned_velocities(states):
     """NED velocities [x_dot, y_dot, z_dot] for each row of a (n, 12) 6-DOF state array."""
     n = states.shape[0]

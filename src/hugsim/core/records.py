@@ -86,6 +86,23 @@ class Tableau(NamedTuple):
     error_order: int
 
 
+class Scratch(NamedTuple):
+    """The working arrays of one integration (:func:`hugsim.core.integrate.integrate`),
+    allocated by its caller (:func:`hugsim.core.integrate.new_scratch`): the kernels
+    allocate nothing (:mod:`hugsim.core.jit`). Every one is set before it is read, so a
+    scratch can serve one run after another."""
+
+    work: np.ndarray  # (N_WORK,): the right-hand side's caches and scratch (core.layout)
+    inputs: np.ndarray  # (N_INPUTS,): the inputs at a stage
+    stages: np.ndarray  # (s + 1, n): the stage derivatives k_0 .. k_s
+    state: np.ndarray  # (n,): the state at the start of the step
+    ends: np.ndarray  # (2, n): a stage's state, and the state at the step's end
+    scale: np.ndarray  # (n,): the error scale atol + |y| rtol
+    error: np.ndarray  # (n,): the scaled error estimate
+    dense: np.ndarray  # (n, 4): the dense output's coefficients on the step
+    probe: np.ndarray  # (n,): a state on the dense output (samples, events)
+
+
 class StepControl(NamedTuple):
     """Step-size control: tolerances and the largest step [s] of an adaptive method, or the
     step [s] of a fixed-step one (each restart interval is divided into equal steps no
@@ -162,3 +179,21 @@ class BatchResults(NamedTuple):
     y_bad: np.ndarray
     metrics: np.ndarray
     trajectories: np.ndarray
+
+
+class BatchScratch(NamedTuple):
+    """The working arrays of the B blocks of :func:`hugsim.core.batch.integrate_many`: the fields of
+    :class:`Scratch` with a leading block dimension, and ``samples``
+    (B, n_grid, n), where a block's run writes its states when the trajectories are not
+    stored."""
+
+    work: np.ndarray
+    inputs: np.ndarray
+    stages: np.ndarray
+    state: np.ndarray
+    ends: np.ndarray
+    scale: np.ndarray
+    error: np.ndarray
+    dense: np.ndarray
+    probe: np.ndarray
+    samples: np.ndarray

@@ -19,7 +19,7 @@ import numpy as np
 
 from . import layout as L
 from .environment import sea_at
-from .jit import kernel
+from .jit import allocating_kernel, kernel
 from .rhs import generalized_forces
 from .steady import set_water_level
 
@@ -50,7 +50,7 @@ def _rates(z, u, w, theta, q, qdot, inputs, prm, water, work, x):
             (a * fz - c * fx) / det)
 
 
-@kernel
+@allocating_kernel
 def slaved_glide(t, samples, pitch, inputs, prm, water, work, state, substeps, out):
     """Integrate the pitch-imposed model over the samples' times t [s].
 

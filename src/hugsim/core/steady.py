@@ -25,7 +25,7 @@ import numpy as np
 
 from . import layout as L
 from .environment import W_HEADER, sea_at
-from .jit import kernel
+from .jit import allocating_kernel, kernel
 from .rhs import generalized_forces
 
 # Newton iterations and tolerances: a residual below TOLERANCE_N [N, N m] is converged
@@ -105,7 +105,7 @@ def _solve(n, z, guess, inputs, prm, water, work, scratch):
     return False
 
 
-@kernel
+@allocating_kernel
 def steady_glide(samples, theta, inputs, prm, water, work, out):
     """(u, w) [m/s] of steady flight in each sample's water (``samples[i]``, see the
     module) at pitch theta[i] [rad] under inputs[i] (the model's input vector), into
@@ -124,7 +124,7 @@ def steady_glide(samples, theta, inputs, prm, water, work, out):
             guess[0], guess[1] = out[0, 0], out[0, 1]
 
 
-@kernel
+@allocating_kernel
 def steady_attitude(samples, inputs, prm, water, work, out):
     """(u, w, theta) of steady flight under each sample's inputs in its water
     (``samples[i]``), into out[i, 0:3] (NaN where Newton did not converge). out[i, 0:3] on

@@ -177,12 +177,17 @@ def run_compiled(job, runs, x0, col, bar, n_threads, show):
     threads = numba.get_num_threads() if n_threads is None else \
         max(1, min(int(n_threads), numba.config.NUMBA_NUM_THREADS))
 
+    # one block of working arrays per thread (the kernel allocates nothing)
+    scratch = _batch.new_batch_scratch(threads, setup.tableau, n_states,
+                                       setup.span.grid.size, stored)
+
     def integrate(a, b):  # in run_halting's thread: numba's thread count is per thread
         numba.set_num_threads(threads)
         part = BatchResults(*(field[a:b] for field in results[:-1]),
                             results.trajectories[a:b] if stored else results.trajectories)
         _batch.integrate_many(job.problem.model.kernel_kind, params[a:b], x0[a:b],
-                              active[a:b], setup.span, *setup.forcing, *setup[2:6], part)
+                              active[a:b], setup.span, *setup.forcing, *setup[2:6], part,
+                              scratch)
 
     ran, interrupted = 0, False
     block = n_runs if not show else max(4 * threads, math.ceil(n_runs / 100))
