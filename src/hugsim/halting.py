@@ -26,13 +26,17 @@ def new_halt_flag() -> np.ndarray:
     return np.zeros(1, dtype=np.int64)
 
 
-def run_halting(call: Callable, halt: np.ndarray, max_wall_s: float = math.inf):
+def run_halting(call: Callable, halt: np.ndarray, max_wall_s: float = math.inf,
+                meanwhile: Callable[[], None] | None = None):
     """``call()`` (a nogil kernel that reads ``halt``) in a worker thread.
 
     Returns ``(result, interrupted)``: ``interrupted`` is True when Ctrl-C arrived while
     it ran (the kernel was halted; re-raise ``KeyboardInterrupt`` unless the partial
     result is wanted). Past ``max_wall_s`` seconds the kernel is halted with
-    HALT_WALL_TIME. An exception in ``call`` is raised here.
+    HALT_WALL_TIME. An exception in ``call`` is raised here. ``meanwhile()``, if given,
+    runs in this thread while the kernel runs (Python work on data the kernel does not
+    touch); a Ctrl-C in it halts the kernel as above, another exception halts the kernel
+    and is raised once the kernel has stopped.
     """
     box: dict = {}
     done = threading.Event()
@@ -49,6 +53,16 @@ def run_halting(call: Callable, halt: np.ndarray, max_wall_s: float = math.inf):
     deadline = time.monotonic() + max_wall_s
     interrupted = False
     worker.start()
+    failure = None
+    if meanwhile is not None:
+        try:
+            meanwhile()
+        except KeyboardInterrupt:
+            halt[0] = HALT_INTERRUPT
+            interrupted = True
+        except BaseException as exc:  # noqa: BLE001 - raised once the kernel has stopped
+            halt[0] = HALT_INTERRUPT
+            failure = exc
     # wait on an Event, which Ctrl-C interrupts cleanly and which returns as soon as the
     # kernel is done (an interrupted Thread.join can leave the thread looking finished
     # while it still runs)
@@ -61,6 +75,8 @@ def run_halting(call: Callable, halt: np.ndarray, max_wall_s: float = math.inf):
             continue  # the kernel stops within a few steps; wait for what it has
         if halt[0] == 0 and time.monotonic() > deadline:
             halt[0] = HALT_WALL_TIME
+    if failure is not None:
+        raise failure
     if "error" in box:
         raise box["error"]
     return box["result"], interrupted

@@ -199,27 +199,37 @@ def test_ctrl_c_keeps_the_finished_runs_marked_incomplete(problem, tenth_bad, re
     assert all(m.startswith("not run: the ensemble was interrupted") for m in others)
 
 
-def test_ctrl_c_halts_the_compiled_kernel_within_its_runs(hug, monkeypatch):
+@pytest.mark.parametrize("parts", [1, executors.PARTS])
+def test_ctrl_c_halts_the_compiled_kernel_within_its_runs(hug, monkeypatch, parts):
     """Ctrl-C during the parallel kernel: the threads stop within a few steps; the runs
-    they were in are kept up to there (stopped, interrupted at t > 0). The kernel reads
-    the halt flag every HALT_CHECK_EVERY (64) step attempts, so a thread whose run ends
-    less than that after the flag is set stops between runs instead; runs of 3000 s
-    (~3600 attempts) make that a chance of about 2 % per thread (of 15 % with 300 s runs,
-    which failed both threads now and then on a loaded machine)."""
+    they were in are kept up to there (stopped, interrupted at t > 0), the runs finished
+    before are kept whole, the others are not run. The kernel reads the halt flag every
+    HALT_CHECK_EVERY (64) step attempts, so a thread whose run ends less than that after
+    the flag is set stops between runs instead; runs of 3000 s (~3600 attempts) make that
+    a chance of about 2 % per thread (of 15 % with 300 s runs, which failed both threads
+    now and then on a loaded machine). With the ensemble cut into parts (the default), a
+    Ctrl-C may also fall between two parts (after one part's kernel, while the next part
+    is prepared), and then no run is cut short."""
+    monkeypatch.setattr(executors, "PARTS", parts)
     problem = hugsim.Problem(GliderModel(hug, "longitudinal"),
                              hugsim.Inputs(buoyancy_change=-1.0, thrust=1.0), 3000.0)
     runs = [{"damping.X_uu": -8.9 * (1 + 0.1 * k / 500)} for k in range(500)]
     reference = E.simulate_many(problem, runs, executor="compiled")
     halting = executors.run_halting
 
-    def interrupted_soon(call, halt, max_wall_s=math.inf):
-        threading.Timer(0.3, signal.raise_signal, (signal.SIGINT,)).start()
-        return halting(call, halt, max_wall_s)
+    timers = []
+
+    def interrupted_soon(call, halt, max_wall_s=math.inf, **options):
+        if not timers:  # one Ctrl-C, 0.3 s into the first part of the runs
+            timers.append(threading.Timer(0.3, signal.raise_signal, (signal.SIGINT,)))
+            timers[0].start()
+        return halting(call, halt, max_wall_s, **options)
 
     monkeypatch.setattr(executors, "run_halting", interrupted_soon)
     start = time.monotonic()
     with pytest.raises(E.EnsembleInterrupted) as info:
         E.simulate_many(problem, runs, executor="compiled")
+    timers[0].join()
     assert time.monotonic() - start < reference.attrs["wall_time_s"]
     ds = info.value.dataset
     finished = np.flatnonzero(ds.reason.values != "interrupted")
@@ -228,7 +238,7 @@ def test_ctrl_c_halts_the_compiled_kernel_within_its_runs(hug, monkeypatch):
         np.testing.assert_array_equal(ds[name].values[finished],
                                       reference[name].values[finished], name)
     halted = [m for m in ds.message.values if m.startswith("stopped: interrupted")]
-    assert 1 <= len(halted) <= 2  # the runs the two threads were in
+    assert (1 if parts == 1 else 0) <= len(halted) <= 2  # the runs the two threads were in
     assert all(" at t = 0 s" not in m for m in halted)
 
 

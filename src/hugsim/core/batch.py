@@ -3,7 +3,7 @@
 Each run r integrates the same scheduled inputs with its own parameter vector
 ``params[r]`` (layout in :mod:`hugsim.core.layout`) and initial state ``y0[r]`` by
 :func:`hugsim.core.integrate.integrate`, in a ``numba.prange`` loop over blocks of runs:
-block b flies runs b, b + B, b + 2B, ... with its own working arrays (the B rows of a
+block b flies runs b, b + B, b + 2B, ... with its own working arrays (its rows of a
 :class:`~hugsim.core.records.BatchScratch`; the kernel allocates nothing, :mod:`hugsim.core.jit`). A run reads
 only its own row of every input and writes only its own row of every output, and every
 working array is set before it is read, so the results do not depend on the number of
@@ -93,12 +93,21 @@ def trajectory_metrics(kind, grid, out, n_out, m):
     m[M_DX] = out[n_out - 1, ix] - out[0, ix]
 
 
+CACHE_LINE_BYTES = 64
+
+
 def new_batch_scratch(blocks, tableau, n, n_grid, store):
     """The working arrays of ``blocks`` blocks for ``tableau``, n states and an output grid
-    of n_grid times; ``store``: the trajectories are stored (no sample buffers needed)."""
+    of n_grid times; ``store``: the trajectories are stored (no sample buffers needed).
+
+    Block b works in row ``spacing * b`` of each array, with enough unused rows between two
+    blocks' rows that no 64-byte cache line holds working arrays of two threads, which
+    would pass it back and forth at every evaluation (false sharing)."""
     one = new_scratch(tableau, n)
-    return BatchScratch(*(np.zeros((blocks, *a.shape)) for a in one),
-                        np.zeros((0 if store else blocks, n_grid, n)))
+    spacing = max(1 + -(-CACHE_LINE_BYTES // a.nbytes) for a in one)
+    rows = spacing * blocks
+    return BatchScratch(*(np.zeros((rows, *a.shape)) for a in one),
+                        np.zeros((0 if store else rows, n_grid, n)), spacing)
 
 
 @kernel
@@ -106,7 +115,7 @@ def _integrate_block(block, n_blocks, kind, params, y0, active, span, schedule, 
                      tableau, control, guard, stops, results, scratch):
     """The runs block, block + n_blocks, ... of :func:`integrate_many`, with the block's
     working arrays (its Scratch and Forcing built here, outside prange)."""
-    b = block
+    b = scratch.spacing * block  # this block's row of the working arrays
     mine = Scratch(scratch.work[b], scratch.inputs[b], scratch.stages[b], scratch.state[b],
                    scratch.ends[b], scratch.scale[b], scratch.error[b], scratch.dense[b],
                    scratch.probe[b])
@@ -180,7 +189,7 @@ def integrate_many(kind, params, y0, active, span, schedule, water, tableau, con
         The working arrays (:func:`new_batch_scratch`); its number of blocks B sets how
         many threads can work at once.
     """
-    n_blocks = scratch.work.shape[0]
+    n_blocks = scratch.work.shape[0] // scratch.spacing
     for block in prange(n_blocks):
         _integrate_block(block, n_blocks, kind, params, y0, active, span, schedule, water,
                          tableau, control, guard, stops, results, scratch)

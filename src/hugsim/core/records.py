@@ -182,10 +182,11 @@ class BatchResults(NamedTuple):
 
 
 class BatchScratch(NamedTuple):
-    """The working arrays of the B blocks of :func:`hugsim.core.batch.integrate_many`: the fields of
-    :class:`Scratch` with a leading block dimension, and ``samples``
-    (B, n_grid, n), where a block's run writes its states when the trajectories are not
-    stored."""
+    """The working arrays of the B blocks of :func:`hugsim.core.batch.integrate_many`: the
+    fields of :class:`Scratch` with a leading row dimension, ``samples`` (rows, n_grid, n),
+    where a block's run writes its states when the trajectories are not stored, and
+    ``spacing``: block b works in row ``spacing * b`` of each (rows = spacing B;
+    :func:`hugsim.core.batch.new_batch_scratch`)."""
 
     work: np.ndarray
     inputs: np.ndarray
@@ -197,3 +198,4 @@ class BatchScratch(NamedTuple):
     dense: np.ndarray
     probe: np.ndarray
     samples: np.ndarray
+    spacing: int

@@ -146,25 +146,40 @@ def run_dask(job, runs, x0, col, bar, client, chunk_size):
             client.close()
 
 
+PARTS, PROGRESS_PARTS = 20, 100  # how many kernel calls an ensemble of the compiled executor
+# is cut into (at least 4 runs per thread each), without and with a progress bar
+
+
 def run_compiled(job, runs, x0, col, bar, n_threads, show):
-    """Every valid run in one parallel kernel (numba prange over runs), run where Ctrl-C
-    halts it (:func:`hugsim.halting.run_halting`): the runs it had finished are kept, the
-    others recorded as interrupted, and KeyboardInterrupt is raised."""
+    """Every valid run in one parallel kernel (numba prange over blocks of runs), run where
+    Ctrl-C halts it (:func:`hugsim.halting.run_halting`): the runs it had finished are
+    kept, the others recorded as interrupted, and KeyboardInterrupt is raised.
+
+    The runs go to the kernel in parts; while the kernel flies one part, this thread
+    prepares the next one's parameters (each run's vehicle, its checks and its packed
+    parameters: about a third of a millisecond of Python per run, which would otherwise
+    be spent while the kernel's threads wait)."""
     import numba
 
     n_runs, n_states = x0.shape
     halt = new_halt_flag()
     setup = kernel_setup(job.problem, job.solver, halt)
     params = np.zeros((n_runs, N_PARAMS))
+    # the kernel reads a read-only view, as every model's parameters (one kernel
+    # signature), while this thread fills the rows of the parts still to come
+    frozen = params.view()
+    frozen.flags.writeable = False
     active = np.zeros(n_runs, dtype=np.int64)
     invalid = {}
-    for r, changes in enumerate(runs):
-        problem = prepare(job, changes, x0[r])
-        if isinstance(problem, Outcome):
-            invalid[r] = problem
-            continue
-        params[r], active[r] = problem.model.params, 1
-    params.flags.writeable = False  # as every model's parameters (one kernel signature)
+
+    def prepare_part(a, b):
+        for r in range(a, b):
+            problem = prepare(job, runs[r], x0[r])
+            if isinstance(problem, Outcome):
+                invalid[r] = problem
+                continue
+            params[r], active[r] = problem.model.params, 1
+
     ints = [np.zeros(n_runs, dtype=np.int64) for _ in range(4)]
     results = BatchResults(
         *ints, np.full(n_runs, math.nan), np.full(n_runs, math.nan),
@@ -176,7 +191,6 @@ def run_compiled(job, runs, x0, col, bar, n_threads, show):
     stored = results.trajectories.shape[0] > 0
     threads = numba.get_num_threads() if n_threads is None else \
         max(1, min(int(n_threads), numba.config.NUMBA_NUM_THREADS))
-
     # one block of working arrays per thread (the kernel allocates nothing)
     scratch = _batch.new_batch_scratch(threads, setup.tableau, n_states,
                                        setup.span.grid.size, stored)
@@ -185,21 +199,26 @@ def run_compiled(job, runs, x0, col, bar, n_threads, show):
         numba.set_num_threads(threads)
         part = BatchResults(*(field[a:b] for field in results[:-1]),
                             results.trajectories[a:b] if stored else results.trajectories)
-        _batch.integrate_many(job.problem.model.kernel_kind, params[a:b], x0[a:b],
+        _batch.integrate_many(job.problem.model.kernel_kind, frozen[a:b], x0[a:b],
                               active[a:b], setup.span, *setup.forcing, *setup[2:6], part,
                               scratch)
 
     ran, interrupted = 0, False
-    block = n_runs if not show else max(4 * threads, math.ceil(n_runs / 100))
+    # parts: a progress update each, and the next part prepared while one flies
+    size = max(4 * threads, math.ceil(n_runs / (PROGRESS_PARTS if show else PARTS)))
+    cuts = [*range(0, n_runs, size), n_runs]
     try:
-        for a in range(0, n_runs, block):
-            b = min(a + block, n_runs)
-            _, interrupted = run_halting(lambda a=a, b=b: integrate(a, b), halt)
+        prepare_part(cuts[0], cuts[1])
+        for k in range(len(cuts) - 1):
+            a, b = cuts[k], cuts[k + 1]
+            after = cuts[k + 2] if k + 2 < len(cuts) else b
+            _, interrupted = run_halting(lambda a=a, b=b: integrate(a, b), halt,
+                                         meanwhile=lambda b=b, c=after: prepare_part(b, c))
             ran = b
             bar.update(b - a)
             if interrupted:
                 break
-    except KeyboardInterrupt:  # between two blocks
+    except KeyboardInterrupt:  # between two parts
         interrupted = True
     names = job.problem.model.state_names
     for r in range(ran):

@@ -137,7 +137,7 @@ def _mass_matrices(v: Vehicle) -> list[Finding]:
                            "such as M_qdot must be <= 0"))
     mm = v.moving_mass
     for shift in sorted({mm.stroke_min_m, 0.0, mm.stroke_max_m}):
-        m = v.mass_matrix(shift)
+        m = v.rigid_body_mass_matrix(shift) + ma  # v.mass_matrix(shift), M_A built once
         lam = np.linalg.eigvalsh(0.5 * (m + m.T))
         if lam[0] <= 0:
             out.append(Finding("mass matrix M_RB + M_A", f"eigenvalues {np.round(lam, 3)} "

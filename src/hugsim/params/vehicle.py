@@ -146,10 +146,8 @@ class AddedMass:
 
     def matrix(self) -> np.ndarray:
         """M_A = -[X_udot X_vdot ...; ...; N_udot ... N_rdot] (6x6)."""
-        d = np.zeros(36)
-        for k, name in enumerate(ADDED_MASS_NAMES):
-            d[k] = self.derivatives.get(name, 0.0)
-        return -d.reshape(6, 6)
+        d = self.derivatives
+        return -np.array([d.get(name, 0.0) for name in ADDED_MASS_NAMES]).reshape(6, 6)
 
 
 @dataclass(frozen=True)
@@ -464,6 +462,8 @@ class Vehicle:
         moved from its place at gamma = 0."""
         cg = np.array(self.rigid_body.cg_m, dtype=float)
         cg[0] = self.moving_mass.cg_x(shift_m, self.rigid_body)
+        if roll_rad == 0.0:  # where the vehicle file holds the roll mass
+            return cg
         moved = (self.moving_mass_position_m(shift_m, roll_rad)
                  - self.moving_mass_position_m(shift_m))
         return cg + self.moving_mass.mass_kg / self.rigid_body.mass_kg * moved
@@ -472,6 +472,8 @@ class Vehicle:
         """I_o about CO [kg m^2] with the roll mass at gamma: the vehicle file's plus the
         change of the mass's parallel-axis term -m_p S(r_p)^2 and of its own inertia
         R_x J R_x^T (Fossen 2011, eq. 3.37)."""
+        if roll_rad == 0.0:  # where the vehicle file holds the roll mass
+            return self.rigid_body.inertia.matrix()
         mm = self.moving_mass
         own = np.diag(mm.inertia_kgm2)
 
@@ -483,9 +485,12 @@ class Vehicle:
     def rigid_body_mass_matrix(self, shift_m: float = 0.0, roll_rad: float = 0.0) -> np.ndarray:
         """M_RB = [[m I, -m S(r_g)], [m S(r_g), I_o]] (Fossen 2011, eq. 3.44)."""
         m = self.rigid_body.mass_kg
-        s = _skew(self.cg_m(shift_m, roll_rad))
-        return np.block([[m * np.eye(3), -m * s],
-                         [m * s, self.inertia_matrix(shift_m, roll_rad)]])
+        ms = m * _skew(self.cg_m(shift_m, roll_rad))
+        out = np.zeros((6, 6))  # filled by blocks: np.block costs 30 us, a run's checks 3
+        out[0, 0] = out[1, 1] = out[2, 2] = m
+        out[:3, 3:], out[3:, :3] = -ms, ms
+        out[3:, 3:] = self.inertia_matrix(shift_m, roll_rad)
+        return out
 
     def mass_matrix(self, shift_m: float = 0.0, roll_rad: float = 0.0) -> np.ndarray:
         """M = M_RB + M_A (eqs. 6, 11)."""
