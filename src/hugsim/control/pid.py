@@ -4,7 +4,8 @@ measurement through a first-order filter, output limits, a feedforward bias.
 The controller holds its state (integral, filtered derivative, last measurement) as plain
 attributes that the caller can read and reset; nothing is hidden in the ODE right-hand side.
 It is meant to run at a fixed sample rate with a zero-order hold (see
-:func:`hugsim.control.simulate_sampled`).
+:func:`hugsim.control.simulate_sampled`). The arithmetic of a sample is the compiled
+:func:`hugsim.core.pid.pid_step`, which the compiled mission legs share.
 """
 
 from __future__ import annotations
@@ -12,6 +13,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
+from ..core.pid import PID_DERIVATIVE, PID_HAS_LAST, PID_INTEGRAL, PID_LAST, pid_step
 from ..errors import UserError
 
 
@@ -48,18 +52,27 @@ class PID:
         """One sample: the command for the next ``dt`` seconds."""
         if not dt > 0:
             raise UserError(f"dt = {dt} must be > 0")
-        error = setpoint - measurement
-        if self.last_measurement is not None:
-            raw = (measurement - self.last_measurement) / dt
-            a = dt / (self.derivative_tau_s + dt)  # first-order filter, exact for tau = 0
-            self.derivative += a * (raw - self.derivative)
+        has_last = self.last_measurement is not None
+        out, self.integral, self.derivative = pid_step(
+            float(self.kp), float(self.ki), float(self.kd), float(self.output_min),
+            float(self.output_max), float(self.derivative_tau_s), float(self.bias),
+            float(self.integral), float(self.derivative),
+            float(self.last_measurement) if has_last else 0.0, has_last, float(setpoint),
+            float(measurement), float(dt))
         self.last_measurement = measurement
-        unclipped = self.bias + self.kp * error + self.ki * self.integral \
-            - self.kd * self.derivative
-        # conditional integration: integrate unless saturated and the error pushes further
-        pushes_out = (unclipped >= self.output_max and self.ki * error > 0) or \
-            (unclipped <= self.output_min and self.ki * error < 0)
-        if not pushes_out:
-            self.integral += error * dt
-        out = self.bias + self.kp * error + self.ki * self.integral - self.kd * self.derivative
-        return min(max(out, self.output_min), self.output_max)
+        return out
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(gains, state): this controller as the arrays of :func:`hugsim.core.pid.pid_update`
+        (a compiled loop runs it on them; :meth:`set_state` takes the state back)."""
+        gains = np.array([self.kp, self.ki, self.kd, self.output_min, self.output_max,
+                          self.derivative_tau_s, self.bias], dtype=float)
+        has_last = self.last_measurement is not None
+        state = np.array([self.integral, self.derivative,
+                          self.last_measurement if has_last else 0.0, float(has_last)])
+        return gains, state
+
+    def set_state(self, state: np.ndarray) -> None:
+        """Take back the state of :meth:`arrays` after a compiled loop ran the controller."""
+        self.integral, self.derivative = float(state[PID_INTEGRAL]), float(state[PID_DERIVATIVE])
+        self.last_measurement = float(state[PID_LAST]) if state[PID_HAS_LAST] else None

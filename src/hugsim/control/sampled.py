@@ -55,6 +55,24 @@ class HoldStepper:
         self._offsets = np.arange(N_INPUTS + 1, dtype=np.int64)
         self._modes = np.zeros(N_INPUTS, dtype=np.int64)
         self._out = np.empty((2, model.n_states))
+        self._span = np.zeros(2)
+        self._scratch = (K.new_scratch(self._tableau, model.n_states)
+                         if backend == "compiled" else None)
+
+    @property
+    def steady_water(self) -> bool:
+        """Whether the water is steady in time: then each hold starts at t = 0 (the step
+        sequence, and the numbers, of a run from 0), else at the run's time."""
+        return current_times_count(self.model.water) <= 1
+
+    def kernel_hold(self) -> tuple:
+        """The compiled hold's records and buffers, for a kernel that holds commands itself
+        (:func:`hugsim.core.yoyo.fly_glide`): ((tableau, control, guard, stops, times,
+        offsets, modes, span, out), scratch)."""
+        if self.backend != "compiled":
+            raise UserError("a compiled hold needs backend = 'compiled'")
+        return ((self._tableau, self._control, self._guard, self._stops, self._times,
+                 self._offsets, self._modes, self._span, self._out), self._scratch)
 
     def command_vector(self, commands: Mapping[str, float]) -> np.ndarray:
         """The input vector of named commands (others zero), checked against the limits
@@ -82,14 +100,14 @@ class HoldStepper:
             return np.array(res.x_final, dtype=float), None
         # the run's clock matters only to a current that varies in time; otherwise each
         # hold starts at 0, which keeps the step sequence (and the numbers) of steady water
-        start = t if current_times_count(self.model.water) > 1 else 0.0
+        start = 0.0 if self.steady_water else t
         span = np.array([start, start + hold_s])
         o = K.integrate_outcome(self.model.kernel_kind, self.model.params,
                                 np.ascontiguousarray(x, dtype=float), Span(span, span),
                                 Forcing(Schedule(self._times, u, self._offsets, self._modes),
                                         self.model.water),
                                 self._tableau, self._control, self._guard, self._stops,
-                                self._out)
+                                self._out, self._scratch)
         if o.status != K.RUN_COMPLETED:
             return None, kernel_outcome(o, self.model.state_names, self.guard, {},
                                         self.solver).shifted(t - start)

@@ -45,6 +45,7 @@ try:
         batch,
         damping,
         environment,
+        holds,
         hydrostatics,
         integrate,
         jit,
@@ -52,6 +53,7 @@ try:
         layout,
         lift_drag,
         linalg,
+        pid,
         records,
         rhs,
         rigid_body,
@@ -59,6 +61,8 @@ try:
         slaved,
         steady,
         tableaus,
+        transect,
+        yoyo,
     )
 finally:
     numba.config.CACHE_DIR = _previous

@@ -375,6 +375,11 @@ def integrate_outcome(kind, prm, y0, span, forcing, tableau, control, guard, sto
         scratch = new_scratch(tableau, y0.shape[0])
     integrate_fields(kind, prm, y0, span, forcing, tableau, control, guard, stops, out,
                      scratch, fields, ends)
+    return outcome_from_fields(fields, ends)
+
+
+def outcome_from_fields(fields, ends):
+    """The Outcome that :func:`integrate_fields` wrote into ``fields`` and ``ends``."""
     status, reason, index, n_out, nfev, nsteps, nrej = (
         int(fields[k]) for k in (0, 1, 2, 3, 6, 7, 8))
     return Outcome(status, reason, index, n_out, float(fields[4]), float(fields[5]), nfev,

@@ -24,15 +24,21 @@ import numpy as np
 
 from ..control.autopilot import DepthAutopilot, HeadingAutopilot, SpeedAutopilot
 from ..control.sampled import HoldStepper
+from ..core import holds as H
+from ..core import integrate as K
+from ..core import transect as T
+from ..core import yoyo as Y
 from ..core.kinematics import position_rates
+from ..core.layout import N_INPUTS
 from ..energy import CONSUMERS, energy_budget
 from ..model import ACTUATOR_STATE_NAMES, GliderModel
-from ..outcome import Outcome, StopReason
+from ..outcome import Outcome, StopReason, kernel_outcome
 from ..results import SimResult
 from .plan import LegPlan, MissionPlan, plan_mission
 from .spec import GlideLeg, Mission, PropelledLeg, SurfaceLeg
 
 PHASES = ("descent", "inflection", "ascent", "propelled", "surface", "drift")
+FLY_ROWS = 20_000  # samples per compiled call of a glide leg (the output buffer's rows)
 DEPTH_TOLERANCE_M = 1.0  # the hold and turn-round tolerances the leg reports check
 SPEED_TOLERANCE = 0.05
 
@@ -70,6 +76,10 @@ class _Leg:
     def start(self, t, x):
         self.t0 = t
 
+    def compiled(self) -> bool:
+        """Whether the leg can be flown by :meth:`fly`, a compiled loop of its samples."""
+        return False
+
     def report(self) -> dict:
         return {}
 
@@ -81,6 +91,9 @@ class _Glide(_Leg):
     ``top_depth_m``. A leg entered below its lower limit first climbs, and one entered
     while rising first turns down; those entry turns are the previous leg's doing, so they
     are neither checked nor learnt from.
+
+    The decisions are :func:`hugsim.core.yoyo.glide_decide`, on the leg's state array;
+    without a heading to steer, :meth:`fly` flies the whole leg in one compiled call.
     """
 
     def __init__(self, plan, model, mission):
@@ -94,25 +107,39 @@ class _Glide(_Leg):
             steer = self.leg.steer_with
             self.heading = {False: HeadingAutopilot.for_operating_point(plan.dive, steer),
                             True: HeadingAutopilot.for_operating_point(plan.climb, steer)}
-        self.extremes: list[tuple[str, float, float]] = []  # (limit kind, limit, reached)
-        self.correction = {"bottom": 0.0, "top": 0.0}
+        lag, rate = model.actuator_dynamics()["buoyancy_change"]
+        gp = np.zeros(Y.N_GLIDE_PARAMS)
+        gp[Y.GP_BOTTOM], gp[Y.GP_TOP] = self._bottom(), self.leg.top_depth_m
+        gp[Y.GP_YOYOS] = self.leg.yoyos
+        gp[Y.GP_DURATION] = math.nan if self.leg.duration_s is None else self.leg.duration_s
         # a climb that ends in the surface layer: floating counts as arrived
-        self.surface_layer = model.surfacing_depth_m
+        gp[Y.GP_SURFACE_LAYER] = model.surfacing_depth_m
+        gp[Y.GP_LAG], gp[Y.GP_RATE] = lag, rate
+        gp[Y.GP_DIVE_B] = self.dive["buoyancy_change"]
+        gp[Y.GP_CLIMB_B] = self.climb["buoyancy_change"]
+        self.gp = gp
+        self.idx = np.array([self.s.iz, self.s.ib] + [-1 if i is None else i
+                                                      for i in self.s.attitude_velocity],
+                            dtype=np.int64)
+        self.gs = np.zeros(Y.N_GLIDE_STATE)
+        self.turns = np.zeros((2 * self.leg.yoyos + 2, 3))  # every turn the leg can make
 
     def start(self, t, x):
         super().start(t, x)
         for ap in (self.heading or {}).values():
             ap.reset()
         self.steering_climb = None
-        self.dives = self.yoyos_done = 0
+        gs = self.gs
+        gs[:] = 0.0
+        gs[Y.G_T0] = t
         z, rising = x[self.s.iz], self.s.depth_rate(x) < 0
         if z >= self._bottom():
-            self.phase, self.turning = "inflection", "entry-bottom"
+            gs[Y.G_PHASE], gs[Y.G_TURNING] = Y.INFLECTION, Y.TURN_ENTRY_BOTTOM
         elif rising:
-            self.phase, self.turning = "inflection", "entry-top"
+            gs[Y.G_PHASE], gs[Y.G_TURNING] = Y.INFLECTION, Y.TURN_ENTRY_TOP
         else:
-            self.phase, self.turning = "descent", None
-        self.extreme = z
+            gs[Y.G_PHASE], gs[Y.G_TURNING] = Y.DESCENT, Y.TURN_NONE
+        gs[Y.G_EXTREME] = z
 
     def _bottom(self) -> float:
         limit = self.leg.bottom_depth_m
@@ -120,80 +147,47 @@ class _Glide(_Leg):
             limit = min(limit, self.mission.seafloor_depth_m - self.leg.min_altitude_m)
         return limit
 
-    def _travel_while_turning(self, x, zdot, toward) -> float:
-        """Depth still travelled while the pump reverses the net buoyancy: the vertical
-        speed falls like sqrt(net buoyancy) while the buoyancy ramps to zero at the pump's
-        rate (2/3 of |zdot| T), plus the pump's lag."""
-        b = x[self.s.ib]
-        lag, rate = self.model.actuator_dynamics()["buoyancy_change"]
-        if toward["buoyancy_change"] > b:  # pumping out: power-limited at depth
-            rate = min(rate, float(self.model.pump_rate_limit(x[self.s.iz])))
-        return abs(zdot) * (2.0 / 3.0 * abs(b) / rate + lag)
+    @property
+    def phase(self) -> str:
+        return PHASES[int(self.gs[Y.G_PHASE])]
+
+    def compiled(self) -> bool:
+        return self.heading is None  # a heading loop runs in Python
 
     def step(self, t, x, dt):
-        commands, phase, done = self._yoyo(t, x)
-        if self.heading is None:
-            return commands, phase, done
-        climbing = commands is self.climb
+        climbing, done = Y.glide_decide(self.gs, self.gp, self.idx, self.turns, t, x,
+                                        self.model.params, self.model.water)
+        commands = self.climb if climbing else self.dive
+        if self.heading is None or done:
+            return commands, self.phase, done
         loop = self.heading[climbing]
         if climbing != self.steering_climb:  # the other loop takes over, afresh
             loop.reset()
             self.steering_climb = climbing
         steer = loop.command(math.radians(self.leg.heading_deg), x, dt)
-        return {**commands, **steer}, phase, done
+        return {**commands, **steer}, self.phase, done
 
-    def _yoyo(self, t, x):
-        z, zdot = x[self.s.iz], self.s.depth_rate(x)
-        top = self.leg.top_depth_m
-        if self.leg.duration_s is not None and t - self.t0 >= self.leg.duration_s:
-            return self.dive, self.phase, True
-        if self.phase == "descent":
-            self.extreme = max(self.extreme, z)
-            stop = z + self._travel_while_turning(x, zdot, self.climb)
-            if stop >= self._bottom() - self.correction["bottom"]:
-                self.phase, self.turning = "inflection", "bottom"
-        elif self.phase == "ascent":
-            self.extreme = min(self.extreme, z)
-            if self.dives == self.leg.yoyos:  # the last climb ends the leg at the top
-                floating = z <= self.surface_layer and zdot > -1e-3
-                if z <= top or floating:
-                    self._record("top", top)
-                    self.yoyos_done += 1
-                    return self.climb, "ascent", True
-            elif z - self._travel_while_turning(x, zdot, self.dive) \
-                    <= top + self.correction["top"]:
-                self.phase, self.turning = "inflection", "top"
-        if self.phase == "inflection":
-            climbing = self._climbing()
-            self.extreme = max(self.extreme, z) if climbing else min(self.extreme, z)
-            if climbing and zdot < 0:  # turned round: rising
-                if self.turning == "bottom":
-                    self._record("bottom", self._bottom())
-                    self.dives += 1
-                self.phase, self.extreme = "ascent", z
-            elif not climbing and zdot > 0:  # turned round: sinking
-                if self.turning == "top":
-                    self._record("top", top)
-                    self.yoyos_done += self.dives > self.yoyos_done
-                self.phase, self.extreme = "descent", z
-        return (self.climb if self._climbing() else self.dive), self.phase, False
+    def fly(self, t, x, dt, t_max, stepper, samples, number):
+        """Fly the leg from (t, x) in compiled calls (:func:`hugsim.core.yoyo.fly_glide`;
+        without a heading to steer, nothing in a sample needs Python); returns as
+        :func:`_fly_compiled`."""
+        model = self.model
+        dive_u, climb_u = stepper.command_vector(self.dive), stepper.command_vector(self.climb)
 
-    def _climbing(self) -> bool:
-        """Whether the climb set point is commanded: ascending, or turning up."""
-        return self.phase == "ascent" or (self.phase == "inflection"
-                                          and self.turning in ("bottom", "entry-bottom"))
-
-    def _record(self, kind, limit):
-        self.extremes.append((kind, limit, float(self.extreme)))
-        # what the prediction missed here, the next turn of this kind anticipates
-        miss = self.extreme - limit if kind == "bottom" else limit - self.extreme
-        self.correction[kind] += miss
+        def call(x, t, hold, scratch, out_t, out_x, out_u, out_phase, fields, ends):
+            return Y.fly_glide(model.kernel_kind, model.params, model.water, self.gs,
+                               self.gp, self.idx, self.turns, dive_u, climb_u, x, t, dt,
+                               t_max, stepper.steady_water, hold, scratch, out_t, out_x,
+                               out_u, out_phase, fields, ends)
+        return _fly_compiled(call, t, x, dt, t_max, stepper, samples, number)
 
     def report(self):
-        return {"turns": [{"at": kind, "limit_m": limit, "reached_m": reached,
-                           "error_m": reached - limit} for kind, limit, reached in
-                          self.extremes],
-                "yoyos_completed": self.yoyos_done}
+        turns = self.turns[:int(self.gs[Y.G_N_TURNS])]
+        return {"turns": [{"at": "bottom" if kind == Y.AT_BOTTOM else "top",
+                           "limit_m": float(limit), "reached_m": float(reached),
+                           "error_m": float(reached - limit)}
+                          for kind, limit, reached in turns],
+                "yoyos_completed": int(self.gs[Y.G_YOYOS_DONE])}
 
 
 class _Propelled(_Leg):
@@ -233,6 +227,57 @@ class _Propelled(_Leg):
         self.samples.append((t, x[self.s.iz] - leg.depth_m,
                              (x[self.s.iu] - leg.speed_ms) / leg.speed_ms))
         return commands, "propelled", done
+
+    def compiled(self) -> bool:
+        """Whether :meth:`fly` can fly this leg: no heading to steer, and a depth loop that
+        the compiled leg has (a PID, or a PID cascade on the pitch)."""
+        return self.heading is None
+
+    def fly(self, t, x, dt, t_max, stepper, samples, number):
+        """Fly the leg from (t, x) in compiled calls (:func:`hugsim.core.transect.fly_transect`,
+        its autopilots' PIDs on arrays taken from and given back to the autopilot objects);
+        returns as :func:`_fly_compiled`."""
+        model, leg = self.model, self.leg
+        names = model.input_names
+        cascade = self.depth.pitch is not None
+        loops = [self.depth.pid, self.depth.pitch.pid if cascade else self.depth.pid,
+                 self.speed.pid]
+        gains, pids = (np.array(a) for a in zip(*(pid.arrays() for pid in loops), strict=True))
+        tp = np.zeros(T.N_TRANSECT_PARAMS)
+        none = math.nan
+        tp[T.TP_DISTANCE] = none if leg.distance_m is None else leg.distance_m
+        tp[T.TP_DURATION] = none if leg.duration_s is None else leg.duration_s
+        tp[T.TP_MIN_ALTITUDE] = none if leg.min_altitude_m is None else leg.min_altitude_m
+        tp[T.TP_SEAFLOOR] = self.mission.seafloor_depth_m
+        tp[T.TP_DEPTH], tp[T.TP_SPEED], tp[T.TP_CASCADE] = leg.depth_m, leg.speed_ms, cascade
+        ts = np.zeros(T.N_TRANSECT_STATE)
+        ts[T.TS_DISTANCE], (ts[T.TS_LAST_X], ts[T.TS_LAST_Y]) = self.distance, self.last_position
+        ts[T.TS_T0] = self.t0
+        idx = np.array([self.s.ix, -1 if self.s.iy is None else self.s.iy, self.s.iz,
+                        self.s.iu, self.depth.index,
+                        self.depth.pitch.index if cascade else -1, self.speed.index,
+                        names.index(self.depth.actuator), names.index("thrust")],
+                       dtype=np.int64)
+        base, u = stepper.command_vector(self.base), np.zeros(N_INPUTS)
+        report = np.empty((FLY_ROWS + 1, 3))
+
+        def call(x, t, hold, scratch, out_t, out_x, out_u, out_phase, fields, ends):
+            ts[T.TS_N_REPORT] = 0
+            found = T.fly_transect(model.kernel_kind, model.params, model.water, ts, tp, idx,
+                                   gains, pids, base, u, report, x, t, dt, t_max,
+                                   stepper.steady_water, hold, scratch, out_t, out_x, out_u,
+                                   out_phase, fields, ends)
+            self.samples.extend(map(tuple, report[:int(ts[T.TS_N_REPORT])].tolist()))
+            return found
+        try:
+            return _fly_compiled(call, t, x, dt, t_max, stepper, samples, number)
+        finally:  # the odometer and the controllers' state, back where Python reads them
+            self.distance, self.last_position = float(ts[T.TS_DISTANCE]), (
+                float(ts[T.TS_LAST_X]), float(ts[T.TS_LAST_Y]))
+            self.depth.pid.set_state(pids[T.LOOP_DEPTH])
+            if cascade:
+                self.depth.pitch.pid.set_state(pids[T.LOOP_PITCH])
+            self.speed.pid.set_state(pids[T.LOOP_SPEED])
 
     def report(self):
         """When the hold settled (depth within 1 m and speed within 5 % from then to the
@@ -392,41 +437,29 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
     x = model.initial_state(body)
     dt = mission.sample_s
     legs = [_LEGS.get(type(lp.leg), _Drift)(lp, model, mission) for lp in plan.legs]
-    ts, xs, us, leg_of, phase_of = [], [], [], [], []
+    samples = _Samples()
     t, outcome = 0.0, None
     for k, leg in enumerate(legs):
         leg.start(t, x)
-        while True:
-            commands, phase, done = leg.step(t, x, dt)
-            if done:
-                break
-            if t >= mission.max_duration_s:
-                outcome = Outcome(StopReason.TIME_LIMIT, t, t, detail=(
-                    f"stopped at max_duration_s = {mission.max_duration_s:g} s in "
-                    f"{plan.legs[k].label}"))
-                break
-            u = stepper.command_vector(commands)
-            ts.append(t)
-            xs.append(x)
-            us.append(u)
-            leg_of.append(k + 1)
-            phase_of.append(PHASES.index(phase))
-            x_new, failure = stepper.advance(t, x, u, dt)
-            if failure is not None:
-                outcome = dataclasses.replace(failure, where=plan.legs[k].label)
-                break
-            x, t = x_new, t + dt
+        if backend == "compiled" and leg.compiled():
+            t, x, outcome = leg.fly(t, x, dt, mission.max_duration_s, stepper, samples, k + 1)
+        else:
+            t, x, outcome = _fly_in_python(leg, t, x, dt, mission.max_duration_s, stepper,
+                                           samples, k + 1)
         leg.t_end = t
         if outcome is not None:
+            outcome = (dataclasses.replace(outcome, detail=(
+                f"stopped at max_duration_s = {mission.max_duration_s:g} s in "
+                f"{plan.legs[k].label}")) if outcome.reason is StopReason.TIME_LIMIT else
+                dataclasses.replace(outcome, where=plan.legs[k].label))
             break
     outcome = outcome or Outcome.completed(t)
     if not outcome.diverged:  # the final state, under the last commands
-        ts.append(t)
-        xs.append(x)
-        us.append(us[-1] if us else np.zeros(model.n_inputs))
-        leg_of.append(leg_of[-1] if leg_of else 1)
-        phase_of.append(phase_of[-1] if phase_of else 0)
-    leg_arr, phase_arr = np.array(leg_of, dtype=int), np.array(phase_of, dtype=int)
+        samples.add(t, x, samples.us[-1] if samples.us else np.zeros(model.n_inputs),
+                    samples.leg[-1] if samples.leg else 1,
+                    samples.phase[-1] if samples.phase else 0)
+    ts, xs, us = samples.ts, samples.xs, samples.us
+    leg_arr, phase_arr = np.array(samples.leg, dtype=int), np.array(samples.phase, dtype=int)
     result = SimResult(
         t=np.array(ts), states=np.array(xs).reshape(len(ts), model.n_states),
         inputs=np.array(us).reshape(len(ts), model.n_inputs), model=model,
@@ -447,6 +480,72 @@ def run_mission(mission: Mission | str, *, plan: MissionPlan | None = None,
         })
     return MissionResult(plan, result, leg_arr, phase_arr,
                          _leg_reports(legs, plan, result, leg_arr))
+
+
+class _Samples:
+    """The mission's samples as they are flown: time, state, commands, leg, phase."""
+
+    def __init__(self):
+        self.ts, self.xs, self.us, self.leg, self.phase = [], [], [], [], []
+
+    def add(self, t, x, u, leg, phase):
+        self.ts.append(t)
+        self.xs.append(x)
+        self.us.append(u)
+        self.leg.append(leg)
+        self.phase.append(phase)
+
+    def extend(self, ts, xs, us, leg, phases):
+        """Rows of buffers that will be written again: copied."""
+        self.ts.extend(ts.tolist())
+        self.xs.extend(xs.copy())
+        self.us.extend(us.copy())
+        self.leg.extend([leg] * len(ts))
+        self.phase.extend(phases.astype(int).tolist())
+
+
+def _fly_compiled(call, t, x, dt, t_max, stepper, samples, number):
+    """Fly a leg by a compiled loop of samples and holds (``call``: a leg's ``fly_*``
+    kernel on (x, t) and the buffers), its samples into ``samples`` as leg ``number``, in
+    calls of up to FLY_ROWS samples. Returns (t, x, None) at the leg's end, else the time
+    limit's or the divergence's Outcome in place of None."""
+    n = stepper.model.n_states
+    hold, scratch = stepper.kernel_hold()
+    x = np.array(x, dtype=float)  # advanced in place
+    size = min(FLY_ROWS, max(1, math.ceil((t_max - t) / dt) + 1))
+    out_t, out_x = np.empty(size), np.empty((size, n))
+    out_u, out_phase = np.empty((size, N_INPUTS)), np.empty(size)
+    fields, ends = np.empty(9), np.empty((2, n))
+    while True:
+        rows, how, t = call(x, t, hold, scratch, out_t, out_x, out_u, out_phase, fields, ends)
+        samples.extend(out_t[:rows], out_x[:rows], out_u[:rows], number, out_phase[:rows])
+        if how == H.FLY_FULL:
+            continue
+        if how == H.FLY_DONE:
+            return t, x, None
+        if how == H.FLY_TIME_LIMIT:
+            return t, x, Outcome(StopReason.TIME_LIMIT, t, t)
+        start = 0.0 if stepper.steady_water else t
+        failure = kernel_outcome(K.outcome_from_fields(fields, ends), stepper.model.state_names,
+                                 stepper.guard, {}, stepper.solver).shifted(t - start)
+        return t, x, failure
+
+
+def _fly_in_python(leg, t, x, dt, t_max, stepper, samples, number):
+    """Fly ``leg`` from (t, x), its logic in Python each sample and each hold one compiled
+    call; returns as :meth:`_Glide.fly`."""
+    while True:
+        commands, phase, done = leg.step(t, x, dt)
+        if done:
+            return t, x, None
+        if t >= t_max:
+            return t, x, Outcome(StopReason.TIME_LIMIT, t, t)
+        u = stepper.command_vector(commands)
+        samples.add(t, x, u, number, PHASES.index(phase))
+        x_new, failure = stepper.advance(t, x, u, dt)
+        if failure is not None:
+            return t, x, failure
+        x, t = x_new, t + dt
 
 
 def _leg_reports(legs, plan, result, leg_arr) -> list[dict]:
