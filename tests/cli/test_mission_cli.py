@@ -182,6 +182,8 @@ def test_diverged_mission_exits_1_with_its_data_written(cli, workdir, monkeypatc
         return original(self, t, x, u, hold_s)
 
     monkeypatch.setattr(mission_run.HoldStepper, "advance", advance)
+    for leg in (mission_run._Glide, mission_run._Propelled):  # every sample through advance
+        monkeypatch.setattr(leg, "compiled", lambda self: False)
     code, out, err = cli("mission", SURVEY, "-o", workdir / "div")
     assert code == 1
     assert "INVALID RESULT" in out and "marked invalid" in err

@@ -98,3 +98,16 @@ def test_a_steered_glide_stays_in_python_and_agrees_with_its_decisions():
     assert run.result.status == "completed"
     assert [t["at"] for t in run.legs[0]["turns"]] == ["bottom", "top"]
     assert all(abs(t["error_m"]) <= R.DEPTH_TOLERANCE_M for t in run.legs[0]["turns"])
+
+
+def test_more_turns_than_the_first_turns_buffer_holds(monkeypatch):
+    """40 yo-yos make 80 turns, past the 64 rows the turns buffer starts with: it grows
+    between compiled calls (and between Python samples), and nothing changes."""
+    mission = mission_from_dict({
+        "name": "yoyo-40", "vehicle": "hug-consistent",
+        "legs": [{"mode": "glide", "yoyos": 40, "top_depth_m": 5.0, "bottom_depth_m": 15.0,
+                  "glide_angle_deg": 25.0, "speed_ms": 0.18}]})
+    compiled = run_mission(mission)
+    assert compiled.legs[0]["yoyos_completed"] == 40 and len(compiled.legs[0]["turns"]) == 80
+    _in_python(monkeypatch)
+    _same(compiled, run_mission(mission))

@@ -53,12 +53,12 @@ class PID:
         if not dt > 0:
             raise UserError(f"dt = {dt} must be > 0")
         has_last = self.last_measurement is not None
-        out, self.integral, self.derivative = pid_step(
-            float(self.kp), float(self.ki), float(self.kd), float(self.output_min),
-            float(self.output_max), float(self.derivative_tau_s), float(self.bias),
-            float(self.integral), float(self.derivative),
-            float(self.last_measurement) if has_last else 0.0, has_last, float(setpoint),
-            float(measurement), float(dt))
+        gains = (float(self.kp), float(self.ki), float(self.kd), float(self.output_min),
+                 float(self.output_max), float(self.derivative_tau_s), float(self.bias))
+        state = (float(self.integral), float(self.derivative),
+                 float(self.last_measurement) if has_last else 0.0, has_last)
+        out, self.integral, self.derivative = pid_step(gains, state, float(setpoint),
+                                                       float(measurement), float(dt))
         self.last_measurement = measurement
         return out
 

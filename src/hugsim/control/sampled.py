@@ -16,8 +16,9 @@ import numpy as np
 
 from ..core import integrate as K
 from ..core.environment import current_times_count
+from ..core.holds import Hold
 from ..core.layout import N_INPUTS
-from ..core.records import Forcing, Schedule, Span, Stops
+from ..core.records import Forcing, Schedule, Scratch, Span, Stops
 from ..errors import UserError
 from ..halting import new_halt_flag
 from ..inputs import Inputs
@@ -65,14 +66,14 @@ class HoldStepper:
         sequence, and the numbers, of a run from 0), else at the run's time."""
         return current_times_count(self.model.water) <= 1
 
-    def kernel_hold(self) -> tuple:
-        """The compiled hold's records and buffers, for a kernel that holds commands itself
-        (:func:`hugsim.core.yoyo.fly_glide`): ((tableau, control, guard, stops, times,
-        offsets, modes, span, out), scratch)."""
+    def kernel_hold(self) -> tuple[Hold, Scratch]:
+        """The compiled hold's record and working arrays, for a kernel that holds commands
+        itself (:func:`hugsim.core.holds.hold_commands`)."""
         if self.backend != "compiled":
             raise UserError("a compiled hold needs backend = 'compiled'")
-        return ((self._tableau, self._control, self._guard, self._stops, self._times,
-                 self._offsets, self._modes, self._span, self._out), self._scratch)
+        return (Hold(self._tableau, self._control, self._guard, self._stops, self._times,
+                     self._offsets, self._modes, self._span, self._out, self.steady_water),
+                self._scratch)
 
     def command_vector(self, commands: Mapping[str, float]) -> np.ndarray:
         """The input vector of named commands (others zero), checked against the limits

@@ -111,14 +111,16 @@ def new_batch_scratch(blocks, tableau, n, n_grid, store):
 
 
 @kernel
-def _integrate_block(block, n_blocks, kind, params, y0, active, span, schedule, water,
-                     tableau, control, guard, stops, results, scratch):
-    """The runs block, block + n_blocks, ... of :func:`integrate_many`, with the block's
+def _integrate_block(block, kind, runs, span, schedule, water, tableau, control, guard,
+                     stops, results, scratch):
+    """The runs block, block + B, ... of :func:`integrate_many` (B blocks), with the block's
     working arrays (its Scratch and Forcing built here, outside prange)."""
+    params, y0, active = runs
+    n_blocks = scratch.work.shape[0] // scratch.spacing
     b = scratch.spacing * block  # this block's row of the working arrays
     mine = Scratch(scratch.work[b], scratch.inputs[b], scratch.stages[b], scratch.state[b],
                    scratch.ends[b], scratch.scale[b], scratch.error[b], scratch.dense[b],
-                   scratch.probe[b])
+                   scratch.probe[b], scratch.outcome[b], scratch.outcome_states[b])
     forcing = Forcing(schedule, water)
     grid = span.grid
     n = y0.shape[1]
@@ -159,20 +161,18 @@ def _integrate_block(block, n_blocks, kind, params, y0, active, span, schedule, 
 
 
 @kernel(parallel=True, nogil=True)
-def integrate_many(kind, params, y0, active, span, schedule, water, tableau, control, guard,
-                   stops, results, scratch):
+def integrate_many(kind, runs, span, schedule, water, tableau, control, guard, stops, results,
+                   scratch):
     """Integrate R runs in parallel, one parameter vector and initial state per run.
 
     Parameters
     ----------
     kind : int
         ``KIND_6DOF`` or ``KIND_LONGITUDINAL`` (:mod:`hugsim.core.rhs`), for every run.
-    params : (R, N_PARAMS) float64
-        One packed parameter vector per run.
-    y0 : (R, n_states) float64
-        One initial state per run.
-    active : (R,) int64
-        0 for a run to skip (its outputs are set to ``RUN_SKIPPED`` / NaN / 0).
+    runs : Runs
+        ``params`` (R, N_PARAMS): one packed parameter vector per run; ``y0``
+        (R, n_states): one initial state per run; ``active`` (R,) int64: 0 for a run to
+        skip (its outputs are set to ``RUN_SKIPPED`` / NaN / 0).
     span, tableau, control, guard, stops
         As for :func:`hugsim.core.integrate.integrate`, shared by all runs.
     schedule, water
@@ -191,5 +191,5 @@ def integrate_many(kind, params, y0, active, span, schedule, water, tableau, con
     """
     n_blocks = scratch.work.shape[0] // scratch.spacing
     for block in prange(n_blocks):
-        _integrate_block(block, n_blocks, kind, params, y0, active, span, schedule, water,
-                         tableau, control, guard, stops, results, scratch)
+        _integrate_block(block, kind, runs, span, schedule, water, tableau, control, guard,
+                         stops, results, scratch)

@@ -342,22 +342,30 @@ def new_scratch(tableau, n):
     s = tableau.b.shape[0]
     return Scratch(np.zeros(L.N_WORK), np.zeros(L.N_INPUTS), np.zeros((s + 1, n)),
                    np.zeros(n), np.zeros((2, n)), np.zeros(n), np.zeros(n), np.zeros((n, 4)),
-                   np.zeros(n))
+                   np.zeros(n), np.zeros(9), np.zeros((2, n)))
+
+
+@kernel(inline="always")
+def store_outcome(o, scratch):
+    """Write an Outcome into ``scratch.outcome`` (its nine numbers, float64) and
+    ``scratch.outcome_states`` (rows y_final, y_bad), where Python reads it
+    (:func:`outcome_from_fields`)."""
+    fields, ends = scratch.outcome, scratch.outcome_states
+    fields[0], fields[1], fields[2], fields[3] = o.status, o.reason, o.index, o.n_out
+    fields[4], fields[5] = o.t_final, o.t_event
+    fields[6], fields[7], fields[8] = o.nfev, o.nsteps, o.nrejected
+    for i in range(ends.shape[1]):
+        ends[0, i] = o.y_final[i]
+        ends[1, i] = o.y_bad[i]
 
 
 @kernel(nogil=True)
 def integrate_fields(kind, prm, y0, span, forcing, tableau, control, guard, stops, out,
-                     scratch, fields, ends):
-    """:func:`integrate` without the GIL, its Outcome written into ``fields`` (the nine numbers,
-    float64) and ``ends`` (rows y_final, y_bad); see :func:`integrate_outcome`."""
-    o = integrate(kind, prm, y0, span, forcing, tableau, control, guard, stops, out,
-                  scratch)
-    fields[0], fields[1], fields[2], fields[3] = o.status, o.reason, o.index, o.n_out
-    fields[4], fields[5] = o.t_final, o.t_event
-    fields[6], fields[7], fields[8] = o.nfev, o.nsteps, o.nrejected
-    for i in range(y0.shape[0]):
-        ends[0, i] = o.y_final[i]
-        ends[1, i] = o.y_bad[i]
+                     scratch):
+    """:func:`integrate` without the GIL, its Outcome stored in ``scratch``
+    (:func:`store_outcome`); see :func:`integrate_outcome`."""
+    store_outcome(integrate(kind, prm, y0, span, forcing, tableau, control, guard, stops,
+                            out, scratch), scratch)
 
 
 def integrate_outcome(kind, prm, y0, span, forcing, tableau, control, guard, stops, out,
@@ -370,17 +378,17 @@ def integrate_outcome(kind, prm, y0, span, forcing, tableau, control, guard, sto
     The kernel writes the Outcome into arrays given to it and returns nothing: numba's
     boxing of a returned array fails when a Ctrl-C is pending (a SystemError; inside a
     NamedTuple, a segmentation fault)."""
-    fields, ends = np.empty(9), np.empty((2, y0.shape[0]))
     if scratch is None:
         scratch = new_scratch(tableau, y0.shape[0])
     integrate_fields(kind, prm, y0, span, forcing, tableau, control, guard, stops, out,
-                     scratch, fields, ends)
-    return outcome_from_fields(fields, ends)
+                     scratch)
+    return outcome_from_fields(scratch)
 
 
-def outcome_from_fields(fields, ends):
-    """The Outcome that :func:`integrate_fields` wrote into ``fields`` and ``ends``."""
+def outcome_from_fields(scratch):
+    """The Outcome that :func:`store_outcome` wrote into ``scratch`` (its arrays copies)."""
+    fields, ends = scratch.outcome, scratch.outcome_states
     status, reason, index, n_out, nfev, nsteps, nrej = (
         int(fields[k]) for k in (0, 1, 2, 3, 6, 7, 8))
     return Outcome(status, reason, index, n_out, float(fields[4]), float(fields[5]), nfev,
-                   nsteps, nrej, ends[0], ends[1])
+                   nsteps, nrej, ends[0].copy(), ends[1].copy())

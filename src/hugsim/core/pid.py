@@ -16,11 +16,13 @@ N_PID_STATE = 4
 
 
 @kernel
-def pid_step(kp, ki, kd, lo, hi, tau, bias, integral, derivative, last, has_last, setpoint,
-             measurement, dt):
+def pid_step(gains, state, setpoint, measurement, dt):
     """(command, integral, derivative) after one sample of ``dt`` seconds: the command for
     the next ``dt``, and the new integral and filtered derivative (the last measurement
-    becomes ``measurement``; ``has_last``: there was one)."""
+    becomes ``measurement``). ``gains``: (kp, ki, kd, lo, hi, tau, bias); ``state``:
+    (integral, derivative, last measurement, whether there was one)."""
+    kp, ki, kd, lo, hi, tau, bias = gains
+    integral, derivative, last, has_last = state
     error = setpoint - measurement
     if has_last:
         raw = (measurement - last) / dt
@@ -40,8 +42,9 @@ def pid_update(gains, state, setpoint, measurement, dt):
     """:func:`pid_step` on a controller's ``gains`` (PID_*) and ``state`` arrays, the state
     updated in place; returns the command."""
     out, state[PID_INTEGRAL], state[PID_DERIVATIVE] = pid_step(
-        gains[PID_KP], gains[PID_KI], gains[PID_KD], gains[PID_LO], gains[PID_HI],
-        gains[PID_TAU], gains[PID_BIAS], state[PID_INTEGRAL], state[PID_DERIVATIVE],
-        state[PID_LAST], state[PID_HAS_LAST] != 0.0, setpoint, measurement, dt)
+        (gains[PID_KP], gains[PID_KI], gains[PID_KD], gains[PID_LO], gains[PID_HI],
+         gains[PID_TAU], gains[PID_BIAS]),
+        (state[PID_INTEGRAL], state[PID_DERIVATIVE], state[PID_LAST],
+         state[PID_HAS_LAST] != 0.0), setpoint, measurement, dt)
     state[PID_LAST], state[PID_HAS_LAST] = measurement, 1.0
     return out

@@ -101,6 +101,8 @@ class Scratch(NamedTuple):
     error: np.ndarray  # (n,): the scaled error estimate
     dense: np.ndarray  # (n, 4): the dense output's coefficients on the step
     probe: np.ndarray  # (n,): a state on the dense output (samples, events)
+    outcome: np.ndarray  # (9,): an Outcome's numbers, for Python (integrate_fields)
+    outcome_states: np.ndarray  # (2, n): an Outcome's y_final and y_bad, for Python
 
 
 class StepControl(NamedTuple):
@@ -160,6 +162,16 @@ class Outcome(NamedTuple):
     y_bad: np.ndarray
 
 
+class Runs(NamedTuple):
+    """The runs of :func:`hugsim.core.batch.integrate_many`: one packed parameter vector
+    (R, N_PARAMS), one initial state (R, n_states) and one flag (R,) int64 (0: skip) per
+    run."""
+
+    params: np.ndarray
+    y0: np.ndarray
+    active: np.ndarray
+
+
 class BatchResults(NamedTuple):
     """Per-run outputs of :func:`hugsim.core.batch.integrate_many`: the fields of
     :class:`Outcome` as arrays over runs (``y_final``, ``y_bad``: (R, n_states)), the
@@ -197,5 +209,7 @@ class BatchScratch(NamedTuple):
     error: np.ndarray
     dense: np.ndarray
     probe: np.ndarray
+    outcome: np.ndarray
+    outcome_states: np.ndarray
     samples: np.ndarray
     spacing: int

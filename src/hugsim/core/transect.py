@@ -14,6 +14,9 @@ indices an int64 array (``TI_*``); each PID has its gains and state arrays (rows
 """
 
 import math
+from typing import NamedTuple
+
+import numpy as np
 
 from . import layout as L
 from .holds import FLY_DIVERGED, FLY_DONE, FLY_FULL, FLY_TIME_LIMIT, hold_commands, record_sample
@@ -39,11 +42,29 @@ N_TRANSECT_INDICES = 9
 LOOP_DEPTH, LOOP_PITCH, LOOP_SPEED = 0, 1, 2
 
 
+class TransectLeg(NamedTuple):
+    """A propelled leg for :func:`fly_transect`: its state (TS_*), constants (TP_*),
+    indices (TI_*), the PIDs' gains and states (rows LOOP_*, :mod:`hugsim.core.pid`), the
+    trimmed commands ``base`` and the commands of the sample ``commands`` (N_INPUTS each),
+    and the report's rows (t, depth error, relative speed error)."""
+
+    state: np.ndarray
+    params: np.ndarray
+    indices: np.ndarray
+    gains: np.ndarray
+    pids: np.ndarray
+    base: np.ndarray
+    commands: np.ndarray
+    report: np.ndarray
+
+
 @kernel
-def transect_decide(ts, tp, idx, gains, pids, base, t, x, dt, u, report):
-    """One sample at time t in state x: the odometer, the commands into ``u`` (``base``
-    with the autopilots' outputs), a report row (t, depth error, speed error / speed);
-    returns whether the leg is done (its commands are then not flown)."""
+def transect_decide(leg, t, x, dt):
+    """One sample at time t in state x: the odometer, the commands into ``leg.commands``
+    (``leg.base`` with the autopilots' outputs), a report row; returns whether the leg is
+    done (its commands are then not flown)."""
+    ts, tp, idx, gains, pids = leg.state, leg.params, leg.indices, leg.gains, leg.pids
+    base, u, report = leg.base, leg.commands, leg.report
     px = x[idx[TI_X]]
     py = x[idx[TI_Y]] if idx[TI_Y] >= 0 else 0.0
     ts[TS_DISTANCE] += math.hypot(px - ts[TS_LAST_X], py - ts[TS_LAST_Y])
@@ -72,24 +93,21 @@ def transect_decide(ts, tp, idx, gains, pids, base, t, x, dt, u, report):
 
 
 @kernel
-def fly_transect(kind, prm, water, ts, tp, idx, gains, pids, base, u, report, x, t, dt,
-                 t_max, from_zero, hold, scratch, out_t, out_x, out_u, out_phase, fields,
-                 ends):
-    """Fly the propelled leg from (t, x) in samples of dt, as
-    :func:`hugsim.core.yoyo.fly_glide` flies a glide: decide (:func:`transect_decide`,
-    into ``u``), stop if done, at t >= t_max, with full buffers (``out_*`` or
-    ``report``), record, hold, repeat. Returns (samples written, FLY_*, t)."""
+def fly_transect(kind, prm, water, leg, x, t, dt, t_max, hold, scratch, samples):
+    """Fly the propelled ``leg`` from (t, x) in samples of dt, as
+    :func:`hugsim.core.yoyo.fly_glide` flies a glide: stop with full buffers (``samples``
+    or the report), decide (:func:`transect_decide`), stop if done or at t >= t_max,
+    record, hold, repeat. Returns (samples written, FLY_*, t)."""
     n = 0
     while True:
-        if n == out_t.shape[0] or int(ts[TS_N_REPORT]) == report.shape[0]:
+        if n == samples.t.shape[0] or int(leg.state[TS_N_REPORT]) == leg.report.shape[0]:
             return n, FLY_FULL, t
-        if transect_decide(ts, tp, idx, gains, pids, base, t, x, dt, u, report):
+        if transect_decide(leg, t, x, dt):
             return n, FLY_DONE, t
         if t >= t_max:
             return n, FLY_TIME_LIMIT, t
-        record_sample(n, t, x, u, PROPELLED, out_t, out_x, out_u, out_phase)
+        record_sample(n, t, x, leg.commands, PROPELLED, samples)
         n += 1
-        if not hold_commands(kind, prm, water, x, t, dt, u, from_zero, hold, scratch, fields,
-                             ends):
+        if not hold_commands(kind, prm, water, x, t, dt, leg.commands, hold, scratch):
             return n, FLY_DIVERGED, t
         t = t + dt

@@ -16,6 +16,10 @@ depth) of ``turns``. :func:`fly_glide` repeats decide - record - hold until the 
 the mission's time limit, a full output buffer, or a divergence (:mod:`hugsim.core.holds`).
 """
 
+from typing import NamedTuple
+
+import numpy as np
+
 from .actuator_dynamics import pump_power_rate_limit
 from .holds import FLY_DIVERGED, FLY_DONE, FLY_FULL, FLY_TIME_LIMIT, hold_commands, record_sample
 from .jit import kernel
@@ -39,6 +43,18 @@ N_GLIDE_PARAMS = 9
 # state indices: depth, buoyancy actuator, then phi, theta, psi, u, v, w (-1: not a state)
 GI_Z, GI_B, GI_ATTITUDE = 0, 1, 2
 N_GLIDE_INDICES = 8
+
+
+class GlideLeg(NamedTuple):
+    """A glide leg for :func:`fly_glide`: its state (G_*), constants (GP_*), state indices
+    (GI_*), turns buffer, and the dive's and the climb's command vectors (N_INPUTS)."""
+
+    state: np.ndarray
+    params: np.ndarray
+    indices: np.ndarray
+    turns: np.ndarray
+    dive: np.ndarray
+    climb: np.ndarray
 
 
 @kernel(inline="always")
@@ -131,29 +147,33 @@ def glide_decide(gs, gp, idx, turns, t, x, prm, water):
 
 
 @kernel
-def fly_glide(kind, prm, water, gs, gp, idx, turns, dive_u, climb_u, x, t, dt, t_max,
-              from_zero, hold, scratch, out_t, out_x, out_u, out_phase, fields, ends):
-    """Fly the glide leg from (t, x) in samples of dt: stop with full buffers, decide
-    (:func:`glide_decide`), stop if the leg is done or t >= t_max, record the sample (t, x, the commands, the phase) in
-    the next row of out_*, hold the commands (``dive_u`` or ``climb_u``) for dt
-    (:func:`hugsim.core.holds.hold_commands`), repeat. ``x`` is advanced in place.
+def fly_glide(kind, prm, water, leg, x, t, dt, t_max, hold, scratch, samples):
+    """Fly the glide ``leg`` from (t, x) in samples of dt: stop with full buffers (``samples``
+    or ``leg.turns``), decide
+    (:func:`glide_decide`), stop if the leg is done or t >= t_max, record the sample (t, x,
+    the commands, the phase) in the next row of ``samples``, hold the commands (the dive's
+    or the climb's) for dt (:func:`hugsim.core.holds.hold_commands`), repeat. ``x`` is
+    advanced in place.
 
-    Returns (samples written, FLY_*, t); with FLY_DIVERGED the hold's Outcome is in
-    ``fields`` and ``ends``.
+    Returns (samples written, FLY_*, t); with FLY_DIVERGED the hold's Outcome is stored in
+    ``scratch``.
     """
+    gs = leg.state
     n = 0
     while True:
-        if n == out_t.shape[0]:  # before deciding: the next call decides this sample
+        # full buffers (a decision records at most one turn): before deciding, so that
+        # the next call decides this sample
+        if n == samples.t.shape[0] or int(gs[G_N_TURNS]) == leg.turns.shape[0]:
             return n, FLY_FULL, t
-        climbing, done = glide_decide(gs, gp, idx, turns, t, x, prm, water)
+        climbing, done = glide_decide(gs, leg.params, leg.indices, leg.turns, t, x, prm,
+                                      water)
         if done:
             return n, FLY_DONE, t
         if t >= t_max:
             return n, FLY_TIME_LIMIT, t
-        u = climb_u if climbing else dive_u
-        record_sample(n, t, x, u, gs[G_PHASE], out_t, out_x, out_u, out_phase)
+        u = leg.climb if climbing else leg.dive
+        record_sample(n, t, x, u, gs[G_PHASE], samples)
         n += 1
-        if not hold_commands(kind, prm, water, x, t, dt, u, from_zero, hold, scratch, fields,
-                             ends):
+        if not hold_commands(kind, prm, water, x, t, dt, u, hold, scratch):
             return n, FLY_DIVERGED, t
         t = t + dt

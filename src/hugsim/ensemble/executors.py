@@ -11,7 +11,7 @@ import numpy as np
 from ..core import batch as _batch
 from ..core.integrate import RUN_HALTED
 from ..core.layout import N_PARAMS
-from ..core.records import BatchResults
+from ..core.records import BatchResults, Runs
 from ..core.records import Outcome as KernelOutcome
 from ..errors import UserError
 from ..halting import new_halt_flag, run_halting
@@ -199,9 +199,9 @@ def run_compiled(job, runs, x0, col, bar, n_threads, show):
         numba.set_num_threads(threads)
         part = BatchResults(*(field[a:b] for field in results[:-1]),
                             results.trajectories[a:b] if stored else results.trajectories)
-        _batch.integrate_many(job.problem.model.kernel_kind, frozen[a:b], x0[a:b],
-                              active[a:b], setup.span, *setup.forcing, *setup[2:6], part,
-                              scratch)
+        _batch.integrate_many(job.problem.model.kernel_kind,
+                              Runs(frozen[a:b], x0[a:b], active[a:b]), setup.span,
+                              *setup.forcing, *setup[2:6], part, scratch)
 
     ran, interrupted = 0, False
     # parts: a progress update each, and the next part prepared while one flies

@@ -184,8 +184,9 @@ def static_pitch(vehicle, flight: FlightArrays) -> np.ndarray:
     inputs = flight.inputs(model)
     # buoyancy minus weight in each sample's own water, as the kernel will see it
     g = model.gravity_ms2
-    net = (flight.water[:, 1] * g * hull_volume(flight.water[:, 3], flight.water[:, 2],
-                                                 model.params)
+    # the kernel's own formula on arrays (its Python function: numpy broadcasts it)
+    net = (flight.water[:, 1] * g * hull_volume.py_func(flight.water[:, 3],
+                                                         flight.water[:, 2], model.params)
            + inputs[:, L.U_BUOYANCY] - model.params[L.P_MASS] * g)
     out = np.zeros((flight.size, 3))
     out[:, 0] = SPEED_GUESS_MS

@@ -110,7 +110,9 @@ class _Glide(_Leg):
         lag, rate = model.actuator_dynamics()["buoyancy_change"]
         gp = np.zeros(Y.N_GLIDE_PARAMS)
         gp[Y.GP_BOTTOM], gp[Y.GP_TOP] = self._bottom(), self.leg.top_depth_m
-        gp[Y.GP_YOYOS] = self.leg.yoyos
+        # beyond what the mission's samples can fly, any count is the same (and fits)
+        gp[Y.GP_YOYOS] = min(self.leg.yoyos, math.ceil(mission.max_duration_s
+                                                       / mission.sample_s) + 2)
         gp[Y.GP_DURATION] = math.nan if self.leg.duration_s is None else self.leg.duration_s
         # a climb that ends in the surface layer: floating counts as arrived
         gp[Y.GP_SURFACE_LAYER] = model.surfacing_depth_m
@@ -122,7 +124,7 @@ class _Glide(_Leg):
                                                       for i in self.s.attitude_velocity],
                             dtype=np.int64)
         self.gs = np.zeros(Y.N_GLIDE_STATE)
-        self.turns = np.zeros((2 * self.leg.yoyos + 2, 3))  # every turn the leg can make
+        self.turns = np.zeros((min(2 * self.leg.yoyos + 2, 64), 3))  # grown when full
 
     def start(self, t, x):
         super().start(t, x)
@@ -154,7 +156,13 @@ class _Glide(_Leg):
     def compiled(self) -> bool:
         return self.heading is None  # a heading loop runs in Python
 
+    def _room_for_a_turn(self):
+        """Double the turns buffer if it is full (a decision records at most one turn)."""
+        if int(self.gs[Y.G_N_TURNS]) == len(self.turns):
+            self.turns = np.concatenate([self.turns, np.zeros_like(self.turns)])
+
     def step(self, t, x, dt):
+        self._room_for_a_turn()
         climbing, done = Y.glide_decide(self.gs, self.gp, self.idx, self.turns, t, x,
                                         self.model.params, self.model.water)
         commands = self.climb if climbing else self.dive
@@ -174,11 +182,12 @@ class _Glide(_Leg):
         model = self.model
         dive_u, climb_u = stepper.command_vector(self.dive), stepper.command_vector(self.climb)
 
-        def call(x, t, hold, scratch, out_t, out_x, out_u, out_phase, fields, ends):
-            return Y.fly_glide(model.kernel_kind, model.params, model.water, self.gs,
-                               self.gp, self.idx, self.turns, dive_u, climb_u, x, t, dt,
-                               t_max, stepper.steady_water, hold, scratch, out_t, out_x,
-                               out_u, out_phase, fields, ends)
+
+        def call(x, t, hold, scratch, buffers):
+            self._room_for_a_turn()
+            leg = Y.GlideLeg(self.gs, self.gp, self.idx, self.turns, dive_u, climb_u)
+            return Y.fly_glide(model.kernel_kind, model.params, model.water, leg, x, t, dt,
+                               t_max, hold, scratch, buffers)
         return _fly_compiled(call, t, x, dt, t_max, stepper, samples, number)
 
     def report(self):
@@ -258,15 +267,14 @@ class _Propelled(_Leg):
                         self.depth.pitch.index if cascade else -1, self.speed.index,
                         names.index(self.depth.actuator), names.index("thrust")],
                        dtype=np.int64)
-        base, u = stepper.command_vector(self.base), np.zeros(N_INPUTS)
         report = np.empty((FLY_ROWS + 1, 3))
+        transect = T.TransectLeg(ts, tp, idx, gains, pids, stepper.command_vector(self.base),
+                                 np.zeros(N_INPUTS), report)
 
-        def call(x, t, hold, scratch, out_t, out_x, out_u, out_phase, fields, ends):
+        def call(x, t, hold, scratch, buffers):
             ts[T.TS_N_REPORT] = 0
-            found = T.fly_transect(model.kernel_kind, model.params, model.water, ts, tp, idx,
-                                   gains, pids, base, u, report, x, t, dt, t_max,
-                                   stepper.steady_water, hold, scratch, out_t, out_x, out_u,
-                                   out_phase, fields, ends)
+            found = T.fly_transect(model.kernel_kind, model.params, model.water, transect, x,
+                                   t, dt, t_max, hold, scratch, buffers)
             self.samples.extend(map(tuple, report[:int(ts[T.TS_N_REPORT])].tolist()))
             return found
         try:
@@ -513,12 +521,12 @@ def _fly_compiled(call, t, x, dt, t_max, stepper, samples, number):
     hold, scratch = stepper.kernel_hold()
     x = np.array(x, dtype=float)  # advanced in place
     size = min(FLY_ROWS, max(1, math.ceil((t_max - t) / dt) + 1))
-    out_t, out_x = np.empty(size), np.empty((size, n))
-    out_u, out_phase = np.empty((size, N_INPUTS)), np.empty(size)
-    fields, ends = np.empty(9), np.empty((2, n))
+    buffers = H.Samples(np.empty(size), np.empty((size, n)), np.empty((size, N_INPUTS)),
+                        np.empty(size))
     while True:
-        rows, how, t = call(x, t, hold, scratch, out_t, out_x, out_u, out_phase, fields, ends)
-        samples.extend(out_t[:rows], out_x[:rows], out_u[:rows], number, out_phase[:rows])
+        rows, how, t = call(x, t, hold, scratch, buffers)
+        samples.extend(buffers.t[:rows], buffers.x[:rows], buffers.u[:rows], number,
+                       buffers.phase[:rows])
         if how == H.FLY_FULL:
             continue
         if how == H.FLY_DONE:
@@ -526,7 +534,7 @@ def _fly_compiled(call, t, x, dt, t_max, stepper, samples, number):
         if how == H.FLY_TIME_LIMIT:
             return t, x, Outcome(StopReason.TIME_LIMIT, t, t)
         start = 0.0 if stepper.steady_water else t
-        failure = kernel_outcome(K.outcome_from_fields(fields, ends), stepper.model.state_names,
+        failure = kernel_outcome(K.outcome_from_fields(scratch), stepper.model.state_names,
                                  stepper.guard, {}, stepper.solver).shifted(t - start)
         return t, x, failure
 
