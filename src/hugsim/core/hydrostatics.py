@@ -9,7 +9,7 @@ from .jit import kernel
 from .records import Wrench
 
 
-@kernel
+@kernel(inline="always")  # into the right-hand side: the sines and cosines shared
 def restoring_vector(phi, theta, weight, buoyancy, xg, yg, zg, xb, yb, zb):
     """g(eta) of eq. 9 for weight W at r_g and buoyancy B at r_b (body frame, NED z down)."""
     cphi, sphi = np.cos(phi), np.sin(phi)
@@ -28,7 +28,7 @@ def restoring_vector(phi, theta, weight, buoyancy, xg, yg, zg, xb, yb, zb):
     )
 
 
-@kernel
+@kernel(inline="always")  # into the right-hand side: the sines and cosines shared
 def engine_moment(phi, theta, delta_b, arm):
     """Pitch and yaw moments [N m] of the buoyancy change delta_b [N, up] applied at the
     bladder, ``arm`` forward of the CB on body x, rather than at the CB (which the

@@ -51,7 +51,7 @@ def euler_rate_matrix(phi, theta):
     return out
 
 
-@kernel
+@kernel(inline="always")  # into the right-hand side: the sines and cosines shared
 def position_rates(phi, theta, psi, u, v, w):
     """[x_dot, y_dot, z_dot] = J1(eta_2) [u, v, w] (eq. 2), without building the matrix."""
     cphi, sphi = np.cos(phi), np.sin(phi)
@@ -63,7 +63,7 @@ def position_rates(phi, theta, psi, u, v, w):
     return xd, yd, zd
 
 
-@kernel
+@kernel(inline="always")  # into the right-hand side: the sines and cosines shared
 def body_components(phi, theta, psi, n, e, d):
     """The body-axis components J1(eta_2)^T [n, e, d] of a NED vector, without the matrix."""
     cphi, sphi = np.cos(phi), np.sin(phi)
@@ -75,7 +75,7 @@ def body_components(phi, theta, psi, n, e, d):
     return bx, by, bz
 
 
-@kernel
+@kernel(inline="always")  # into the right-hand side: the sines and cosines shared
 def attitude_rates(phi, theta, p, q, r):
     """[phi_dot, theta_dot, psi_dot] = J2(eta_2) [p, q, r] (eq. 4), without the matrix."""
     cphi, sphi = np.cos(phi), np.sin(phi)

@@ -190,4 +190,6 @@ WORK_OK_MASS, WORK_OK_INV, WORK_OK_SUB_INV = _w.take(), _w.take(), _w.take()
 WORK_ACT_INPUTS = _w.take(N_INPUTS)  # the inputs the body feels (actuator positions)
 WORK_CURRENT = _w.take(3)  # the current (north, east, down) at the vehicle [m/s]
 WORK_INERTIA = _w.take(6)  # Ixx .. Iyz about CO with the roll mass where it is
+# the table cells of the last look-up of the sea (level, current time, current depth): a hint
+WORK_CELLS = _w.take(3)
 N_WORK = _w.size

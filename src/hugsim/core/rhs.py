@@ -42,7 +42,7 @@ from .actuator_dynamics import (
 )
 from .actuators import control_forces, moving_mass_cg, moving_mass_inertia
 from .damping import damping_forces
-from .environment import hull_volume, sea_at
+from .environment import hull_volume, sea_at_cells
 from .hydrostatics import engine_moment, restoring_vector
 from .jit import kernel
 from .kinematics import attitude_rates, body_components, position_rates
@@ -95,17 +95,19 @@ def hydrodynamic_forces(u, v, w, p, q, r, prm):
 
 
 @kernel(inline="always")
-def current_acceleration_forces(x, sea, buoyancy, g, xg, yg, zg, prm, work):
+def current_acceleration_forces(eta, nu, sea, buoyancy, g, xg, yg, zg, prm, work):
     """The current at the vehicle into work[WORK_CURRENT:], and the forces of its change
     along the path (the module docstring): -[(m - B/g) a_c; (m r_g - (B/g) r_b) x a_c]
-    with a_c = R^T (dv_c/dt + dv_c/dz z_dot), zero for a constant current."""
+    with a_c = R^T (dv_c/dt + dv_c/dz z_dot), zero for a constant current. ``eta`` =
+    (phi, theta, psi), ``nu`` = (u, v, w): the values the caller has loaded, so that the
+    compiler shares their sines and cosines with the other terms."""
     cur = L.WORK_CURRENT
     vc, rate, shear = sea.current, sea.rate, sea.shear
     work[cur], work[cur + 1], work[cur + 2] = vc
     if not sea.tabulated:
         return Wrench(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-    phi, theta, psi = x[L.X_PHI], x[L.X_THETA], x[L.X_PSI]
-    _, _, zd = position_rates(phi, theta, psi, x[L.X_U], x[L.X_V], x[L.X_W])
+    phi, theta, psi = eta
+    _, _, zd = position_rates(phi, theta, psi, nu[0], nu[1], nu[2])
     zd += vc[2]  # the vehicle's vertical speed over ground
     an, ae, ad = (rate[0] + shear[0] * zd, rate[1] + shear[1] * zd, rate[2] + shear[2] * zd)
     # body axes: R^T a (the rows of R^T are the columns of R, eq. 2)
@@ -149,8 +151,8 @@ def generalized_forces(x, inputs, prm, sea, work):
     e4, e5 = engine_moment(phi, theta, inputs[L.U_BUOYANCY] * submerged_fraction(
         x[L.X_Z], prm), prm[L.P_ENGINE_ARM])
     t0, t1, t2, t3, t4, t5 = control_forces(u, v, w, inputs, prm)
-    a0, a1, a2, a3, a4, a5 = current_acceleration_forces(x, sea, buoyancy, g, xg, yg, zg,
-                                                         prm, work)
+    a0, a1, a2, a3, a4, a5 = current_acceleration_forces(
+        (phi, theta, x[L.X_PSI]), (u, v, w), sea, buoyancy, g, xg, yg, zg, prm, work)
     sc, sg = prm[L.P_CORIOLIS_SIGN], prm[L.P_RESTORING_SIGN]
     tau = L.WORK_TAU
     work[tau + 0] = -sc * c0 + d0 - sg * g0 + t0 + a0
@@ -256,14 +258,14 @@ def rhs_in_sea(kind, x, inputs, prm, sea, pump_limit, work, dx):
 @kernel(inline="always")  # where the water array is: one look-up per evaluation
 def model_rhs(kind, t, x, inputs, prm, water, work, dx):
     """The model's right-hand side at time t with a status: STATUS_OK, _SINGULAR or
-    _NONFINITE. The sea at the vehicle's depth is looked up once (``sea_at``) and shared
+    _NONFINITE. The sea at the vehicle's depth is looked up once (``sea_at_cells``) and shared
     by the forces and, with actuator dynamics, the pump's power limit (taken at
     max(depth, 0), as the energy budget takes it).
 
     With actuator dynamics, ``inputs`` are the commands and x ends with the actuators.
     """
     depth = x[L.X_Z] if kind == KIND_6DOF else x[L.XL_Z]
-    sea = sea_at(t, depth, water, prm)
+    sea = sea_at_cells(t, depth, water, prm, work)
     pump_limit = 0.0
     if prm[L.P_ACTUATORS] != 0.0:  # under water the forces' look-up serves the pump too
         pump_limit = pump_power_limit(sea.density, sea.pressure, prm) if depth >= 0.0 \
