@@ -205,3 +205,17 @@ def test_cli_run_and_mission_take_an_environment(cli, workdir):
                        "--ballast-depth", "25", "--no-figures", "-o", "survey")
     assert code == 2 and "cannot be trimmed" in err and "Traceback" not in err
     assert not (workdir / "survey").exists()
+
+
+def test_models_in_one_environment_share_its_packed_water(hug):
+    """An ensemble makes a model per run: the environment packs its tables once, every
+    model reads the same array, and it is what packing the tables gives."""
+    from hugsim import GliderModel
+    from hugsim.core.environment import pack_water
+    env = load_environment("subtropical-summer-sheared")
+    a, b = GliderModel(hug, "6dof", environment=env), GliderModel(hug, "6dof", environment=env)
+    assert a.water is b.water
+    w, c = env.water, env.current
+    fresh = pack_water(w.depth_m, w.density_kgm3, w.temperature_C, w.pressure_Pa,
+                       c.times_s, c.depth_m, c.velocity_ms)
+    np.testing.assert_array_equal(a.water, fresh)

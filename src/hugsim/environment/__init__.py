@@ -42,12 +42,18 @@ class Environment:
     description: str = ""
 
     def pack(self) -> np.ndarray:
-        """The kernels' packed water (:func:`hugsim.core.environment.pack_water`)."""
-        w, c = self.water, self.current
-        column = (w.depth_m, w.density_kgm3, w.temperature_C, w.pressure_Pa) if w else \
-            ((),) * 4
-        table = (c.times_s, c.depth_m, c.velocity_ms) if c else ((), (), None)
-        return pack_water(*column, *table)
+        """The kernels' packed water (:func:`hugsim.core.environment.pack_water`), packed
+        once per environment: every model in it shares the array (an ensemble makes a
+        model per run), and nothing writes it."""
+        packed = self.__dict__.get("_packed")
+        if packed is None:
+            w, c = self.water, self.current
+            column = (w.depth_m, w.density_kgm3, w.temperature_C, w.pressure_Pa) if w else \
+                ((),) * 4
+            table = (c.times_s, c.depth_m, c.velocity_ms) if c else ((), (), None)
+            packed = pack_water(*column, *table)
+            object.__setattr__(self, "_packed", packed)  # a cache, not a field
+        return packed
 
     def summary(self) -> str:
         """One line for result files: the environment's name, or what it holds."""

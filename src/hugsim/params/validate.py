@@ -136,9 +136,11 @@ def _mass_matrices(v: Vehicle) -> list[Finding]:
                            f"(eigenvalues {np.round(lam_a, 3)}); diagonal derivatives "
                            "such as M_qdot must be <= 0"))
     mm = v.moving_mass
-    for shift in sorted({mm.stroke_min_m, 0.0, mm.stroke_max_m}):
-        m = v.rigid_body_mass_matrix(shift) + ma  # v.mass_matrix(shift), M_A built once
-        lam = np.linalg.eigvalsh(0.5 * (m + m.T))
+    shifts = sorted({mm.stroke_min_m, 0.0, mm.stroke_max_m})
+    # v.mass_matrix(shift) for each, M_A built once, the eigenvalues in one call
+    m = np.stack([v.rigid_body_mass_matrix(shift) + ma for shift in shifts])
+    lams = np.linalg.eigvalsh(0.5 * (m + m.swapaxes(1, 2)))
+    for shift, lam in zip(shifts, lams, strict=True):
         if lam[0] <= 0:
             out.append(Finding("mass matrix M_RB + M_A", f"eigenvalues {np.round(lam, 3)} "
                                f"at moving-mass shift {shift} m",
