@@ -52,25 +52,27 @@ class PID:
         """One sample: the command for the next ``dt`` seconds."""
         if not dt > 0:
             raise UserError(f"dt = {dt} must be > 0")
-        has_last = self.last_measurement is not None
-        gains = (float(self.kp), float(self.ki), float(self.kd), float(self.output_min),
-                 float(self.output_max), float(self.derivative_tau_s), float(self.bias))
-        state = (float(self.integral), float(self.derivative),
-                 float(self.last_measurement) if has_last else 0.0, has_last)
-        out, self.integral, self.derivative = pid_step(gains, state, float(setpoint),
-                                                       float(measurement), float(dt))
+        out, self.integral, self.derivative = pid_step(self._gains(), self._state(),
+                                                       float(setpoint), float(measurement),
+                                                       float(dt))
         self.last_measurement = measurement
         return out
+
+    def _gains(self) -> tuple:
+        """The gains in the order of :func:`hugsim.core.pid.pid_step` (PID_KP ...)."""
+        return (float(self.kp), float(self.ki), float(self.kd), float(self.output_min),
+                float(self.output_max), float(self.derivative_tau_s), float(self.bias))
+
+    def _state(self) -> tuple:
+        """The state in the order of :func:`hugsim.core.pid.pid_step` (PID_INTEGRAL ...)."""
+        has_last = self.last_measurement is not None
+        return (float(self.integral), float(self.derivative),
+                float(self.last_measurement) if has_last else 0.0, has_last)
 
     def arrays(self) -> tuple[np.ndarray, np.ndarray]:
         """(gains, state): this controller as the arrays of :func:`hugsim.core.pid.pid_update`
         (a compiled loop runs it on them; :meth:`set_state` takes the state back)."""
-        gains = np.array([self.kp, self.ki, self.kd, self.output_min, self.output_max,
-                          self.derivative_tau_s, self.bias], dtype=float)
-        has_last = self.last_measurement is not None
-        state = np.array([self.integral, self.derivative,
-                          self.last_measurement if has_last else 0.0, float(has_last)])
-        return gains, state
+        return np.array(self._gains()), np.array(self._state(), dtype=float)
 
     def set_state(self, state: np.ndarray) -> None:
         """Take back the state of :meth:`arrays` after a compiled loop ran the controller."""

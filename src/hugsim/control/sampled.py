@@ -110,9 +110,15 @@ class HoldStepper:
                                 self._tableau, self._control, self._guard, self._stops,
                                 self._out, self._scratch)
         if o.status != K.RUN_COMPLETED:
-            return None, kernel_outcome(o, self.model.state_names, self.guard, {},
-                                        self.solver).shifted(t - start)
+            return None, self.failure(o, t)
         return np.array(o.y_final, dtype=float), None
+
+    def failure(self, o, t: float) -> Outcome:
+        """The :class:`~hugsim.outcome.Outcome` of a hold from t that the kernel's Outcome
+        ``o`` says diverged, in the run's time (a hold in steady water ran from 0)."""
+        start = 0.0 if self.steady_water else t
+        return kernel_outcome(o, self.model.state_names, self.guard, {},
+                              self.solver).shifted(t - start)
 
 
 def simulate_sampled(model, law: Callable[[float, np.ndarray, float], Mapping[str, float]],

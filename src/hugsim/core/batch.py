@@ -4,10 +4,11 @@ Each run r integrates the same scheduled inputs with its own parameter vector
 ``params[r]`` (layout in :mod:`hugsim.core.layout`) and initial state ``y0[r]`` by
 :func:`hugsim.core.integrate.integrate`, in a ``numba.prange`` loop over blocks of runs:
 block b flies runs b, b + B, b + 2B, ... with its own working arrays (its rows of a
-:class:`~hugsim.core.records.BatchScratch`; the kernel allocates nothing, :mod:`hugsim.core.jit`). A run reads
-only its own row of every input and writes only its own row of every output, and every
-working array is set before it is read, so the results do not depend on the number of
-threads, the number of blocks or on which thread ran which run.
+:class:`~hugsim.core.records.BatchScratch`; the kernel allocates nothing,
+:mod:`hugsim.core.jit`). A run reads only its own row of every input and writes only its
+own row of every output, and every working array is set before it is read, so the results
+do not depend on the number of threads, the number of blocks or on which thread ran which
+run.
 
 Per-run metrics are computed from the states on the output grid (the samples that
 :class:`hugsim.results.SimResult` holds), with the definitions of
@@ -114,7 +115,8 @@ def new_batch_scratch(blocks, tableau, n, n_grid, store):
 def _integrate_block(block, kind, runs, span, schedule, water, tableau, control, guard,
                      stops, results, scratch):
     """The runs block, block + B, ... of :func:`integrate_many` (B blocks), with the block's
-    working arrays (its Scratch and Forcing built here, outside prange)."""
+    working arrays (its Scratch and Forcing built in this call: numba 0.68 can build
+    neither in a prange body)."""
     params, y0, active = runs
     n_blocks = scratch.work.shape[0] // scratch.spacing
     b = scratch.spacing * block  # this block's row of the working arrays

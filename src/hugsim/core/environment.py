@@ -164,6 +164,7 @@ def _current(t, z, water, hint_t, hint_z):
             v2, a2, s2 = value, rate, shear
     return ((v0, v1, v2), (a0, a1, a2), (s0, s1, s2)), (i, j)
 
+
 @kernel(inline="always")
 def _sea(t, z, water, prm, hints):
     """(the Sea at time t and depth z, the cells found): :func:`sea_at`, each search

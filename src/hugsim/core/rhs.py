@@ -258,8 +258,8 @@ def rhs_in_sea(kind, x, inputs, prm, sea, pump_limit, work, dx):
 @kernel(inline="always")  # where the water array is: one look-up per evaluation
 def model_rhs(kind, t, x, inputs, prm, water, work, dx):
     """The model's right-hand side at time t with a status: STATUS_OK, _SINGULAR or
-    _NONFINITE. The sea at the vehicle's depth is looked up once (``sea_at_cells``) and shared
-    by the forces and, with actuator dynamics, the pump's power limit (taken at
+    _NONFINITE. The sea at the vehicle's depth is looked up once (``sea_at_cells``) and
+    shared by the forces and, with actuator dynamics, the pump's power limit (taken at
     max(depth, 0), as the energy budget takes it).
 
     With actuator dynamics, ``inputs`` are the commands and x ends with the actuators.

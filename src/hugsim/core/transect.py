@@ -1,5 +1,5 @@
 """A propelled leg's logic, sample by sample, and the loop of holds that flies it in one
-compiled call (:class:`hugsim.mission.run` keeps the leg objects; the numbers are here).
+compiled call (:mod:`hugsim.mission.run` keeps the leg objects; the numbers are here).
 
 Each sample the leg adds the horizontal track since the last sample to its odometer,
 decides whether it is done (its distance, its time-out, or the altitude over the sea

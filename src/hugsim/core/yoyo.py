@@ -1,5 +1,5 @@
 """A glide leg's yo-yo logic, sample by sample, and the loop of holds that flies it in one
-compiled call (:class:`hugsim.mission.run` keeps the leg objects; the numbers are here).
+compiled call (:mod:`hugsim.mission.run` keeps the leg objects; the numbers are here).
 
 Each sample the leg looks at the depth z and its rate (eq. 2) and decides its phase: a
 descent inflects (turns to the climb set point) once the depth it would still travel while

@@ -146,8 +146,9 @@ def run_dask(job, runs, x0, col, bar, client, chunk_size):
             client.close()
 
 
-PARTS, PROGRESS_PARTS = 20, 100  # how many kernel calls an ensemble of the compiled executor
-# is cut into (at least 4 runs per thread each), without and with a progress bar
+# how many kernel calls the compiled executor cuts an ensemble into (at least 4 runs per
+# thread each), without and with a progress bar
+PARTS, PROGRESS_PARTS = 20, 100
 
 
 def run_compiled(job, runs, x0, col, bar, n_threads, show):
@@ -157,8 +158,8 @@ def run_compiled(job, runs, x0, col, bar, n_threads, show):
 
     The runs go to the kernel in parts; while the kernel flies one part, this thread
     prepares the next one's parameters (each run's vehicle, its checks and its packed
-    parameters: about a third of a millisecond of Python per run, which would otherwise
-    be spent while the kernel's threads wait)."""
+    parameters: about 0.15 ms of Python per run, twice that beside the kernel's threads,
+    which would otherwise be spent while the kernel's threads wait)."""
     import numba
 
     n_runs, n_states = x0.shape

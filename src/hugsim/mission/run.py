@@ -28,23 +28,23 @@ from ..core import holds as H
 from ..core import integrate as K
 from ..core import transect as T
 from ..core import yoyo as Y
-from ..core.kinematics import position_rates
 from ..core.layout import N_INPUTS
 from ..energy import CONSUMERS, energy_budget
 from ..model import ACTUATOR_STATE_NAMES, GliderModel
-from ..outcome import Outcome, StopReason, kernel_outcome
+from ..outcome import Outcome, StopReason
 from ..results import SimResult
 from .plan import LegPlan, MissionPlan, plan_mission
 from .spec import GlideLeg, Mission, PropelledLeg, SurfaceLeg
 
 PHASES = ("descent", "inflection", "ascent", "propelled", "surface", "drift")
-FLY_ROWS = 20_000  # samples per compiled call of a glide leg (the output buffer's rows)
+FLY_ROWS = 20_000  # samples per compiled call of a leg (the output buffer's rows)
 DEPTH_TOLERANCE_M = 1.0  # the hold and turn-round tolerances the leg reports check
 SPEED_TOLERANCE = 0.05
 
 
 class _State:
-    """Named views of one state vector: the depth, its rate, the horizontal position."""
+    """Named views of one state vector: the depth, the states of its rate (eq. 2), the
+    horizontal position, the buoyancy actuator."""
 
     def __init__(self, model: GliderModel):
         names = model.state_names
@@ -54,10 +54,6 @@ class _State:
                                        for s in ("phi", "theta", "psi", "u", "v", "w"))
         self.ix, self.iy = names.index("x"), (names.index("y") if "y" in names else None)
         self.ib = names.index("buoyancy_change_actual") if model.actuators else None
-
-    def depth_rate(self, x) -> float:
-        """dz/dt in NED (eq. 2, ``core.kinematics.position_rates``)."""
-        return position_rates(*(0.0 if i is None else x[i] for i in self.attitude_velocity))[2]
 
     def position(self, x) -> tuple[float, float]:
         return x[self.ix], (x[self.iy] if self.iy is not None else 0.0)
@@ -134,7 +130,7 @@ class _Glide(_Leg):
         gs = self.gs
         gs[:] = 0.0
         gs[Y.G_T0] = t
-        z, rising = x[self.s.iz], self.s.depth_rate(x) < 0
+        z, rising = x[self.s.iz], Y.depth_rate(x, self.idx) < 0
         if z >= self._bottom():
             gs[Y.G_PHASE], gs[Y.G_TURNING] = Y.INFLECTION, Y.TURN_ENTRY_BOTTOM
         elif rising:
@@ -181,7 +177,6 @@ class _Glide(_Leg):
         :func:`_fly_compiled`."""
         model = self.model
         dive_u, climb_u = stepper.command_vector(self.dive), stepper.command_vector(self.climb)
-
 
         def call(x, t, hold, scratch, buffers):
             self._room_for_a_turn()
@@ -238,9 +233,7 @@ class _Propelled(_Leg):
         return commands, "propelled", done
 
     def compiled(self) -> bool:
-        """Whether :meth:`fly` can fly this leg: no heading to steer, and a depth loop that
-        the compiled leg has (a PID, or a PID cascade on the pitch)."""
-        return self.heading is None
+        return self.heading is None  # a heading loop runs in Python
 
     def fly(self, t, x, dt, t_max, stepper, samples, number):
         """Fly the leg from (t, x) in compiled calls (:func:`hugsim.core.transect.fly_transect`,
@@ -249,6 +242,8 @@ class _Propelled(_Leg):
         model, leg = self.model, self.leg
         names = model.input_names
         cascade = self.depth.pitch is not None
+        # rows LOOP_DEPTH, LOOP_PITCH (a copy of the depth loop, unused, without a
+        # cascade), LOOP_SPEED
         loops = [self.depth.pid, self.depth.pitch.pid if cascade else self.depth.pid,
                  self.speed.pid]
         gains, pids = (np.array(a) for a in zip(*(pid.arrays() for pid in loops), strict=True))
@@ -533,10 +528,7 @@ def _fly_compiled(call, t, x, dt, t_max, stepper, samples, number):
             return t, x, None
         if how == H.FLY_TIME_LIMIT:
             return t, x, Outcome(StopReason.TIME_LIMIT, t, t)
-        start = 0.0 if stepper.steady_water else t
-        failure = kernel_outcome(K.outcome_from_fields(scratch), stepper.model.state_names,
-                                 stepper.guard, {}, stepper.solver).shifted(t - start)
-        return t, x, failure
+        return t, x, stepper.failure(K.outcome_from_fields(scratch), t)
 
 
 def _fly_in_python(leg, t, x, dt, t_max, stepper, samples, number):
