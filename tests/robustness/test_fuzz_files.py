@@ -19,7 +19,9 @@ address-space limit (``HUGSIM_FUZZ_MEMORY_MB`` above this process, default 2048)
 file asking for a huge output grid fails there instead of exhausting the machine. A case
 still running after ``HUGSIM_FUZZ_TIMEOUT_S`` (default 2 s; a valid case takes 0.3 s at
 most) is killed with its worker (SIGKILL), a killed run whose folder is checked like any
-other; it is reported as a timeout, not a failure, and later cases with one of its very
+other (a kill that lands after the run published its one whole result, between the
+result's rename and the process's exit, leaves that result, which is then no leftover);
+it is reported as a timeout, not a failure, and later cases with one of its very
 small or very large values in the same field are skipped, so that one slow class cannot
 eat the budget. A case already tried (same files, same commands) is not tried again.
 
@@ -267,6 +269,20 @@ def _traceback_facts(text: str) -> tuple[str, str, str]:
     return exc, where, tail
 
 
+
+def _published_whole(folder: Path) -> bool:
+    """Whether ``folder`` holds one whole result: its marker lists exactly the files there,
+    each with the SHA-256 it has, and a readable summary.json."""
+    try:
+        listed = json.loads((folder / MARKER).read_text()).get("files", {})
+        present = {p.name for p in folder.iterdir() if p.name != MARKER}
+        json.loads((folder / "summary.json").read_text())
+    except (OSError, ValueError, AttributeError):
+        return False
+    return set(listed) == present and all(
+        hashlib.sha256((folder / name).read_bytes()).hexdigest() == digest
+        for name, digest in listed.items())
+
 class Fuzzer:
     """Runs the cases of one kind, WORKERS at a time, and keeps the findings."""
 
@@ -469,6 +485,9 @@ class Fuzzer:
         succeeded = writer is not None and writer["code"] in (0, 1) and not killed
         argv = writer["argv"] if writer else case.commands[-1]
         if not succeeded:
+            if killed and len(markers) == 1 and _published_whole(work / markers[0]) and \
+                    all(markers[0] in p.parents for p in files):
+                return  # killed after its result was published, before it exited
             if markers or files:
                 what = "killed" if killed else f"exit {codes[-1] if codes else '?'}"
                 self._record(case, "output left behind", argv, what, "", "",
@@ -789,6 +808,9 @@ def test_fuzz_checks_catch_what_they_are_for(tmp_path):
     assert outcome(2, "hugsim: error: bad", result(True)) == ["output left behind"]
     assert outcome(None, killed=True, files={"results/x/run.csv": "t"}) == [
         "output left behind"]
+    assert outcome(None, killed=True, files=result(True)) == []  # killed once published
+    partial = result(True) | {"results/x/run.csv": "changed"}  # not what the marker lists
+    assert outcome(None, killed=True, files=partial) == ["output left behind"]
     assert outcome(0, files=result(False)) == ["summary valid flag"]
     assert outcome(1, files=result(True)) == ["summary valid flag"]
     assert outcome(0, files=result(True)) == []
